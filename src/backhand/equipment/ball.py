@@ -1,0 +1,121 @@
+"""The tennis ball: a point mass with a visco-elastic contact and friction (thesis 3.3.4, 5.5).
+
+Normal force (Eq. 3.3), acting while the ball presses on the surface::
+
+    P = (k d + c d') * ramp(t),     k = a_k |v_in| + b_k,   c = a_c |v_in| + b_c
+
+with ``d`` the penetration along the surface normal, ``v_in`` the inbound normal speed of the
+impact and the linear fits of Table 5.9 (the listing's 1549.1 |v| + 16522 N/m and
+1.1934 |v| - 3.0662 Ns/m). The ramp is the quintic smooth step, 0.1 ms long in the listing and
+0.5 ms in the text (5.5.1); the listing's length is the default. The ball leaves when
+``k d + c d'`` falls to zero.
+
+Friction (Eq. 3.4): ``mu P`` against the sliding velocity in the plane of the surface,
+regularised as ``v / sqrt(|v|^2 + eps^2)`` so the right-hand side stays smooth near sticking.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from backhand.errors import InputError
+from backhand.mechanics.assembly import Assembly
+from backhand.presets import Preset, Schema, Spec, load
+
+BALL_SCHEMA = Schema(
+    kind="balls",
+    specs={
+        "mass_kg": Spec("positive", "kg"),
+        "diameter_m": Spec("positive", "m"),
+        "stiffness_slope_n_m_per_m_s": Spec("real", "N/m per m/s"),
+        "stiffness_intercept_n_m": Spec("real", "N/m"),
+        "damping_slope_ns_m_per_m_s": Spec("real", "Ns/m per m/s"),
+        "damping_intercept_ns_m": Spec("real", "Ns/m"),
+        "valid_speed_min_m_s": Spec("positive", "m/s"),
+        "valid_speed_max_m_s": Spec("positive", "m/s"),
+        "force_ramp_s": Spec("positive", "s"),
+        "fit_data.speed_m_s": Spec("vector", "m/s", length=6),
+        "fit_data.stiffness_kn_m": Spec("vector", "kN/m", length=6),
+        "fit_data.damping_ns_m": Spec("vector", "Ns/m", length=6),
+    },
+    optional={"friction_regularisation_m_s": 0.05},
+)
+
+
+def load_ball(name_or_path: str = "pro-penn-titanium") -> Preset:
+    preset = load("balls", name_or_path, BALL_SCHEMA)
+    if preset["valid_speed_max_m_s"] <= preset["valid_speed_min_m_s"]:
+        raise InputError("valid_speed_max_m_s", "must exceed valid_speed_min_m_s")
+    return preset
+
+
+def contact_coefficients(ball: Preset, inbound_speed_m_s: float) -> tuple[float, float]:
+    """Stiffness (N/m) and damping (Ns/m) of the ball for an impact at this normal speed."""
+    speed = abs(float(inbound_speed_m_s))
+    k = ball["stiffness_slope_n_m_per_m_s"] * speed + ball["stiffness_intercept_n_m"]
+    c = ball["damping_slope_ns_m_per_m_s"] * speed + ball["damping_intercept_ns_m"]
+    if k <= 0 or c < 0:
+        raise InputError("speed", f"{speed:g} m/s gives a non-physical ball stiffness or damping",
+                         f"use a speed near the fitted range {ball['valid_speed_min_m_s']:g}-"
+                         f"{ball['valid_speed_max_m_s']:g} m/s")
+    return k, c
+
+
+def speed_in_fitted_range(ball: Preset, speed: float) -> bool:
+    return ball["valid_speed_min_m_s"] <= abs(speed) <= ball["valid_speed_max_m_s"]
+
+
+@dataclass
+class BallHandle:
+    point: me.Point
+    position: list  # coordinates in base components
+    velocity: list
+
+
+def add_ball(asm: Assembly) -> BallHandle:
+    """The ball as a particle with three translational coordinates in the base frame."""
+    qs, us = zip(*(asm.coordinate(f"ball.{axis}") for axis in "xyz"), strict=True)
+    point = asm.origin.locatenew("ball", qs[0] * asm.base.x + qs[1] * asm.base.y + qs[2] * asm.base.z)
+    point.set_vel(asm.base, us[0] * asm.base.x + us[1] * asm.base.y + us[2] * asm.base.z)
+    if asm.moving_base:
+        point.v1pt_theory(asm.origin, asm.N, asm.base)
+    mass = asm.param("ball.mass_kg")
+    asm.add_body(me.Particle("ball_particle", point, mass))
+    asm.add_force(point, mass * asm.gravity)
+    for axis, q, u in zip("xyz", qs, us, strict=True):
+        asm.add_output(f"ball_position_{axis}_m", q, "m")
+        asm.add_output(f"ball_velocity_{axis}_m_s", u, "m/s")
+    return BallHandle(point, list(qs), list(us))
+
+
+def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.Vector,
+                friction: sm.Expr | None = None, weight: sm.Expr = sm.S.One, label: str = "") -> sm.Expr:
+    """The ball pressing on a surface point with the given unit normal (pointing to the side
+    the ball comes from). ``weight`` (0 or 1, a parameter) switches this contact on, so one
+    compiled model can strike any of several points. Returns the normal force expression."""
+    k = asm.param("ball.contact_stiffness_n_m")
+    c = asm.param("ball.contact_damping_ns_m")
+    active = asm.param("ball.in_contact")
+    ramp = asm.input("ramp.ball_force")
+    offset = ball.point.pos_from(surface)
+    relative_velocity = ball.point.vel(asm.N) - surface.vel(asm.N)
+    depth = -offset.dot(normal)
+    depth_rate = -relative_velocity.dot(normal)
+    pressing = k * depth + c * depth_rate
+    force = weight * active * ramp * pressing
+    total = force * normal
+    if friction is not None:
+        sliding = relative_velocity - relative_velocity.dot(normal) * normal
+        eps = asm.param("ball.friction_regularisation_m_s")
+        speed = sm.sqrt(sliding.dot(sliding) + eps**2)
+        total = total - friction * force / speed * sliding
+    asm.add_force(ball.point, total)
+    asm.add_force(surface, -total)
+    tag = f"_{label}" if label else ""
+    asm.add_event(f"ball_leaves{tag}", weight * pressing + (1 - weight) * 1.0)
+    asm.add_output(f"ball_force{tag}_n", force, "N", "normal force between ball and strings")
+    asm.add_output(f"ball_penetration{tag}_m", depth * weight, "m")
+    return force

@@ -1,0 +1,179 @@
+"""The nine-mass stringbed (thesis 3.3.3, 5.6).
+
+Nine particles on a 3 x 3 grid, each with one coordinate along the face normal F2, joined to
+each other and to the head by 24 linear springs with an initial tension (Eq. 3.2)::
+
+    tension = k_s (L - L0) + ST0
+
+No string damping, as in the thesis (strings return about 95 % of the energy, Brody 1995).
+
+Points are named ``(row, column)`` with row -1 nearest the throat and +1 nearest the tip,
+column along F1; ``(0, 0)`` is the geometric stringbed centre. The listing's particle and
+frame-point numbers, used only in this mapping, are:
+
+    row +1 (tip):     P47 P48 P49        frame points P33..P37 around the tip
+    row  0:           P44 P45 P46        frame points P32 (column +1), P38 (column -1)
+    row -1 (throat):  P41 P42 P43        frame points P29 (pin), P30, P31, P39, P40
+
+Stiffness pattern (listing): KS1 centre main string, KS2 centre cross string, KS3 side mains,
+KS4 side crosses; K5..K10 scale the springs that reach the frame: K5 side crosses, K6 centre
+cross, K7 centre main at the throat, K8 centre main at the tip, K9 side mains at the throat,
+K10 side mains at the tip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from backhand.errors import InputError
+from backhand.mechanics.assembly import Assembly
+
+POINTS = [(r, c) for r in (-1, 0, 1) for c in (-1, 0, 1)]
+LISTING_PARTICLE = {point: 45 + 3 * point[0] + point[1] for point in POINTS}  # (0,0) -> P45
+BASE_STIFFNESS = {"KS1": "centre_main_stiffness_n_m", "KS2": "centre_cross_stiffness_n_m",
+                  "KS3": "side_main_stiffness_n_m", "KS4": "side_cross_stiffness_n_m"}
+FRAME_FACTOR = {"K5": "side_cross_frame_factor", "K6": "centre_cross_frame_factor",
+                "K7": "centre_main_throat_factor", "K8": "centre_main_tip_factor",
+                "K9": "side_main_throat_factor", "K10": "side_main_tip_factor"}
+
+# The 24 springs of the listing, in its order: (end A, end B, base stiffness, frame factor).
+# Ends are listing numbers: 41..49 particles, 29..40 frame points.
+SPRINGS = (
+    (40, 41, "KS3", "K9"), (41, 39, "KS4", "K5"), (41, 44, "KS3", None), (42, 41, "KS4", None),
+    (29, 42, "KS1", "K7"), (42, 45, "KS1", None), (43, 42, "KS4", None), (30, 43, "KS3", "K9"),
+    (43, 46, "KS3", None), (31, 43, "KS4", "K5"), (44, 38, "KS2", "K6"), (44, 47, "KS3", None),
+    (45, 44, "KS2", None), (45, 48, "KS1", None), (46, 45, "KS2", None), (46, 49, "KS3", None),
+    (32, 46, "KS2", "K6"), (47, 37, "KS4", "K5"), (47, 36, "KS3", "K10"), (48, 47, "KS4", None),
+    (48, 35, "KS1", "K8"), (49, 48, "KS4", None), (49, 34, "KS3", "K10"), (33, 49, "KS4", "K5"),
+)
+# The listing writes this one spring's pre-tension ST0/KS4*K5 where its siblings have
+# ST0/(KS*K): by operator precedence its initial tension is K5^2 * ST0 (docs/decisions.md).
+LISTING_PRECEDENCE_SPRING = (31, 43)
+
+GEOMETRY = ("throat_anchor_offset_m", "throat_string_length_m", "main_spacing_m", "side_cross_length_m",
+            "side_anchor_step_m", "row1_to_row2_m", "row2_to_row3_m", "tip_side_anchor_step_m",
+            "tip_side_cross_length_m", "tip_string_length_m", "tip_anchor_offset_m")
+
+
+def layout(geometry: dict[str, float]) -> dict[int, tuple[float, float]]:
+    """(lateral, longitudinal) positions in F, from the pin, of the listing's points 29..49."""
+    g = {name: geometry[name] for name in GEOMETRY}
+    x_main, z1 = g["main_spacing_m"], g["throat_anchor_offset_m"] + g["throat_string_length_m"]
+    z2, z3 = z1 + g["row1_to_row2_m"], z1 + g["row1_to_row2_m"] + g["row2_to_row3_m"]
+    pos = {particle: (c * x_main, (z1, z2, z3)[r + 1]) for (r, c), particle in LISTING_PARTICLE.items()}
+    pos[29] = (0.0, 0.0)
+    pos[30] = (x_main, g["throat_anchor_offset_m"])
+    pos[31] = (x_main + g["side_cross_length_m"], z1)
+    pos[32] = (pos[31][0] + g["side_anchor_step_m"], z2)
+    pos[33] = (pos[32][0] - g["tip_side_anchor_step_m"], z3)
+    pos[34] = (pos[33][0] - g["tip_side_cross_length_m"], z3 + g["tip_string_length_m"])
+    pos[35] = (0.0, pos[34][1] + g["tip_anchor_offset_m"])
+    for right, left in ((30, 40), (31, 39), (32, 38), (33, 37), (34, 36)):
+        pos[left] = (-pos[right][0], pos[right][1])
+    return pos
+
+
+def check_geometry(geometry: dict[str, float]) -> None:
+    pos = layout(geometry)
+    for a, b, _, _ in SPRINGS:
+        if np.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]) <= 0:
+            raise InputError("racket.stringbed.geometry", f"points P{a} and P{b} coincide")
+    if pos[35][1] <= pos[49][1] or pos[31][0] <= pos[43][0]:
+        raise InputError("racket.stringbed.geometry", "the frame points must lie outside the string grid")
+
+
+@dataclass
+class StringbedHandle:
+    nodes: dict[tuple[int, int], me.Point]
+    deflections: dict[tuple[int, int], sm.Expr]
+
+
+def _p(asm: Assembly, name: str) -> sm.Symbol:
+    return asm.param(f"racket.stringbed.{name}")
+
+
+def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> StringbedHandle:
+    """Nine string particles on head F, their 24 springs, and a normal load on each particle
+    (``racket.stringbed.node_load_n.R_C``, zero unless a static test hangs a weight)."""
+    points: dict[int, me.Point] = {}
+    nodes, deflections = {}, {}
+    lateral = {n: asm.param(f"racket.stringbed.layout.P{n}_lateral_m") for n in range(29, 50)}
+    along = {n: asm.param(f"racket.stringbed.layout.P{n}_along_m") for n in range(29, 50)}
+    for n in range(29, 41):
+        points[n] = pin.locatenew(f"P{n}", lateral[n] * F.x + along[n] * F.z)
+        points[n].v2pt_theory(pin, asm.N, F)
+    mass = _p(asm, "node_mass_kg")
+    for point, n in LISTING_PARTICLE.items():
+        q, u = asm.coordinate(f"string_{point[0]}_{point[1]}")
+        node = pin.locatenew(f"P{n}", lateral[n] * F.x + along[n] * F.z + q * F.y)
+        node.set_vel(F, u * F.y)
+        node.v1pt_theory(pin, asm.N, F)
+        points[n] = node
+        nodes[point] = node
+        deflections[point] = q
+        asm.add_body(me.Particle(f"string_particle_{n}", node, mass))
+        load = asm.param(f"racket.stringbed.node_load_n.{point[0]}_{point[1]}")
+        # No string damping in the thesis; the option exists to let a dynamic run settle.
+        damping = -_p(asm, "damping_ns_m") * u
+        asm.add_force(node, mass * asm.gravity + (load + damping) * F.y)
+        asm.add_output(f"string_deflection_{point[0]}_{point[1]}_m", q, "m")
+    tension0 = _p(asm, "initial_tension_n")
+    precedence = _p(asm, "listing_precedence")
+    for a, b, base, factor in SPRINGS:
+        k = _p(asm, BASE_STIFFNESS[base]) * (_p(asm, FRAME_FACTOR[factor]) if factor else 1)
+        pretension = tension0
+        if (a, b) == LISTING_PRECEDENCE_SPRING:
+            pretension = tension0 * (1 + precedence * (_p(asm, FRAME_FACTOR[factor]) ** 2 - 1))
+        rest = asm.param(f"racket.stringbed.rest_length.P{a}_P{b}_m")
+        span = points[b].pos_from(points[a])
+        length = sm.sqrt(span.dot(span))
+        tension = k * (length - rest) + pretension
+        pull = tension / length * span  # on A toward B; B feels the opposite
+        asm.add_force(points[a], pull)
+        asm.add_force(points[b], -pull)
+    return StringbedHandle(nodes, deflections)
+
+
+def stringbed_parameters(racket, variant: str = "equation") -> dict[str, float]:
+    """Run-time parameters of the stringbed from a racket preset. ``variant`` 'listing' gives
+    spring P31-P43 the listing's pre-tension K5^2 ST0."""
+    section = {k[len("stringbed."):]: v for k, v in racket.values.items() if k.startswith("stringbed.")}
+    geometry = {name: section[f"geometry.{name}"] for name in GEOMETRY}
+    pos = layout(geometry)
+    out = {f"racket.stringbed.{name}": section[name] for name in
+           ("node_mass_kg", "initial_tension_n", *BASE_STIFFNESS.values(), *FRAME_FACTOR.values())}
+    out["racket.stringbed.listing_precedence"] = 1.0 if variant == "listing" else 0.0
+    out["racket.stringbed.damping_ns_m"] = 0.0
+    for n, (x, z) in pos.items():
+        out[f"racket.stringbed.layout.P{n}_lateral_m"] = x
+        out[f"racket.stringbed.layout.P{n}_along_m"] = z
+    for a, b, _, _ in SPRINGS:
+        out[f"racket.stringbed.rest_length.P{a}_P{b}_m"] = float(
+            np.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]))
+    for r, c in POINTS:
+        out[f"racket.stringbed.node_load_n.{r}_{c}"] = 0.0
+    return out
+
+
+def parse_point(text: str) -> tuple[int, int]:
+    """``R,C`` (each -1, 0 or 1) or ``centre`` to a stringbed point."""
+    if text.strip().lower() in ("centre", "center"):
+        return (0, 0)
+    try:
+        r, c = (int(part) for part in text.split(","))
+    except ValueError:
+        raise InputError("--point", f"cannot read {text!r}", "give R,C with R and C in -1, 0, 1, or 'centre'") from None
+    if r not in (-1, 0, 1) or c not in (-1, 0, 1):
+        raise InputError("--point", f"{text!r} is not a stringbed point",
+                         "R (row, -1 throat to +1 tip) and C (column) must each be -1, 0 or 1")
+    return (r, c)
+
+
+def friction_region(point: tuple[int, int]) -> str:
+    """Fig. 3.6 regions, read from the listing's KF1 (P45), KF2 (P46, P48), KF3 (P49)."""
+    edges = sum(1 for v in point if v != 0)
+    return ("centre", "edge", "corner")[edges]

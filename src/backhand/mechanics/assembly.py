@@ -1,0 +1,209 @@
+"""Assemblies: model components joined into one system, and their equations of motion.
+
+An :class:`Assembly` collects what the components add: generalised coordinates (each with its
+speed ``u = q'``, as the thesis's Autolev listing does), bodies and particles, loads, named
+parameters, named time-varying inputs and named outputs. :meth:`Assembly.derive` forms the
+equations of motion once by Kane's method (``sympy.physics.mechanics.KanesMethod``)::
+
+    M(q, p, x) u' = f(q, u, p, x),    q' = u
+
+with parameters ``p`` and inputs ``x`` left as symbols, so that the compiled numerics take them
+at run time and a sensitivity sweep never re-derives or recompiles.
+
+The *base* frame is the frame the components are described in. It is the laboratory for the
+chapter 5 experiments, and a prescribed body (the hand, a bone) in the full backhand; then its
+angular velocity and acceleration, the velocity and acceleration of its origin, and gravity,
+all in base components, are inputs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import sympy as sm
+import sympy.physics.mechanics as me
+
+TIME = me.dynamicsymbols._t
+
+# Inputs that describe the motion of a moving base, in base components.
+BASE_INPUTS = (
+    "base.angular_velocity_x", "base.angular_velocity_y", "base.angular_velocity_z",
+    "base.angular_acceleration_x", "base.angular_acceleration_y", "base.angular_acceleration_z",
+    "base.origin_velocity_x", "base.origin_velocity_y", "base.origin_velocity_z",
+    "base.origin_acceleration_x", "base.origin_acceleration_y", "base.origin_acceleration_z",
+)
+GRAVITY_INPUTS = ("gravity.x", "gravity.y", "gravity.z")
+
+
+@dataclass
+class Output:
+    expr: sm.Expr
+    unit: str
+    description: str = ""
+
+
+@dataclass
+class Equations:
+    """What :meth:`Assembly.derive` returns: everything code generation needs, as sympy."""
+
+    name: str
+    coordinates: list[str]
+    q: list[sm.Symbol]
+    u: list[sm.Symbol]
+    udot: list[sm.Symbol]
+    parameters: list[str]
+    parameter_symbols: list[sm.Symbol]
+    inputs: list[str]
+    input_symbols: list[sm.Symbol]
+    mass_matrix: sm.Matrix
+    forcing: sm.Matrix
+    outputs: dict[str, Output]
+    events: dict[str, sm.Expr]
+    fingerprint: str
+
+
+@dataclass
+class Assembly:
+    """A system under construction. Components call the ``add_*`` methods."""
+
+    name: str
+    moving_base: bool = False
+    N: me.ReferenceFrame = field(init=False)
+    base: me.ReferenceFrame = field(init=False)
+    origin: me.Point = field(init=False)
+
+    def __post_init__(self):
+        self.N = me.ReferenceFrame("N")
+        self.origin = me.Point("base_origin")
+        self._parameters: dict[str, sm.Symbol] = {}
+        self._inputs: dict[str, sm.Symbol] = {}
+        self._coordinates: list[tuple[str, sm.Function, sm.Function]] = []
+        self._bodies: list = []
+        self._loads: list = []
+        self.outputs: dict[str, Output] = {}
+        self.events: dict[str, sm.Expr] = {}
+        self._base_functions: dict[str, sm.Function] = {}
+        if self.moving_base:
+            self.base = me.ReferenceFrame("Base")
+            self._set_base_motion()
+        else:
+            self.base = self.N
+            self.origin.set_vel(self.N, 0)
+        self.gravity = sum((self.input(name) * axis for name, axis in
+                            zip(GRAVITY_INPUTS, (self.base.x, self.base.y, self.base.z), strict=True)),
+                           sm.S.Zero * self.base.x)
+
+    # -- declarations -------------------------------------------------------------------------
+    def param(self, name: str) -> sm.Symbol:
+        """The symbol of a named run-time parameter (declared on first use)."""
+        if name not in self._parameters:
+            self._parameters[name] = sm.Symbol(_identifier("p", name, len(self._parameters)), real=True)
+        return self._parameters[name]
+
+    def input(self, name: str) -> sm.Symbol:
+        """The symbol of a named time-varying input (declared on first use)."""
+        if name not in self._inputs:
+            self._inputs[name] = sm.Symbol(_identifier("x", name, len(self._inputs)), real=True)
+        return self._inputs[name]
+
+    def coordinate(self, name: str) -> tuple[sm.Function, sm.Function]:
+        """A new generalised coordinate ``q`` and its speed ``u = q'``."""
+        index = len(self._coordinates)
+        q = me.dynamicsymbols(f"q{index}")
+        u = me.dynamicsymbols(f"u{index}")
+        self._coordinates.append((name, q, u))
+        return q, u
+
+    def add_body(self, body) -> None:
+        self._bodies.append(body)
+
+    def add_force(self, point: me.Point, vector: me.Vector) -> None:
+        self._loads.append((point, vector))
+
+    def add_torque(self, frame: me.ReferenceFrame, vector: me.Vector) -> None:
+        self._loads.append((frame, vector))
+
+    def add_output(self, name: str, expr, unit: str, description: str = "") -> None:
+        self.outputs[name] = Output(sm.sympify(expr), unit, description)
+
+    def add_event(self, name: str, expr) -> None:
+        """An event fires when ``expr`` falls through zero after having been positive."""
+        self.events[name] = sm.sympify(expr)
+
+    @property
+    def coordinate_names(self) -> list[str]:
+        return [name for name, _, _ in self._coordinates]
+
+    # -- the moving base ----------------------------------------------------------------------
+    def _set_base_motion(self) -> None:
+        # The base's kinematics enter as functions of time so that Kane's method differentiates
+        # them; after derivation they and their derivatives become plain input symbols.
+        funcs = {name: me.dynamicsymbols("b_" + name.split(".")[1]) for name in BASE_INPUTS[0:3] + BASE_INPUTS[6:9]}
+        self._base_functions = funcs
+        w = [funcs[n] for n in BASE_INPUTS[0:3]]
+        v = [funcs[n] for n in BASE_INPUTS[6:9]]
+        axes = (self.base.x, self.base.y, self.base.z)
+        self.base.set_ang_vel(self.N, sum((wi * a for wi, a in zip(w, axes, strict=True)), 0 * self.base.x))
+        self.origin.set_vel(self.N, sum((vi * a for vi, a in zip(v, axes, strict=True)), 0 * self.base.x))
+
+    def _base_substitutions(self) -> dict:
+        subs = {}
+        if not self.moving_base:
+            return subs
+        for rate_name, acc_name in zip(BASE_INPUTS[0:3] + BASE_INPUTS[6:9], BASE_INPUTS[3:6] + BASE_INPUTS[9:12],
+                                       strict=True):
+            func = self._base_functions[rate_name]
+            subs[func.diff(TIME)] = self.input(acc_name)
+            subs[func] = self.input(rate_name)
+        return subs
+
+    # -- derivation ---------------------------------------------------------------------------
+    def derive(self) -> Equations:
+        """Kane's equations of the assembly, with parameters and inputs as symbols."""
+        names = self.coordinate_names
+        qf = [q for _, q, _ in self._coordinates]
+        uf = [u for _, _, u in self._coordinates]
+        kane = me.KanesMethod(self.N, q_ind=qf, u_ind=uf,
+                              kd_eqs=[q.diff(TIME) - u for q, u in zip(qf, uf, strict=True)])
+        kane.kanes_equations(self._bodies, self._loads)
+        mass = kane.mass_matrix
+        forcing = kane.forcing
+
+        q_sym = [sm.Symbol(f"q_{i}", real=True) for i in range(len(qf))]
+        u_sym = [sm.Symbol(f"u_{i}", real=True) for i in range(len(uf))]
+        ud_sym = [sm.Symbol(f"ud_{i}", real=True) for i in range(len(uf))]
+        subs = self._base_substitutions()
+        subs.update({u.diff(TIME): s for u, s in zip(uf, ud_sym, strict=True)})
+        subs.update({q.diff(TIME): s for q, s in zip(qf, u_sym, strict=True)})
+        subs.update({u: s for u, s in zip(uf, u_sym, strict=True)})
+        subs.update({q: s for q, s in zip(qf, q_sym, strict=True)})
+
+        def symbolic(expr):
+            expr = sm.sympify(expr)
+            return me.msubs(expr, subs)
+
+        outputs = {name: Output(symbolic(o.expr), o.unit, o.description) for name, o in self.outputs.items()}
+        events = {name: symbolic(e) for name, e in self.events.items()}
+        mass_s = symbolic(mass)
+        forcing_s = symbolic(forcing)
+        leftover = (mass_s.free_symbols | forcing_s.free_symbols) - set(q_sym) - set(u_sym) - set(
+            self._parameters.values()) - set(self._inputs.values())
+        if leftover:
+            raise RuntimeError(f"{self.name}: unresolved symbols in the equations: {sorted(map(str, leftover))}")
+        fingerprint = hashlib.sha256(
+            "|".join([self.name, *names, *self._parameters, *self._inputs, *outputs, *events]).encode()
+        ).hexdigest()[:16]
+        return Equations(
+            name=self.name, coordinates=names, q=q_sym, u=u_sym, udot=ud_sym,
+            parameters=list(self._parameters), parameter_symbols=list(self._parameters.values()),
+            inputs=list(self._inputs), input_symbols=list(self._inputs.values()),
+            mass_matrix=mass_s, forcing=forcing_s, outputs=outputs, events=events,
+            fingerprint=fingerprint,
+        )
+
+
+def _identifier(prefix: str, name: str, index: int) -> str:
+    """A symbol name that is a valid Python identifier and still hints at the parameter."""
+    clean = "".join(c if c.isalnum() else "_" for c in name.split(".")[-1])[:24]
+    return f"{prefix}{index}_{clean}"
