@@ -92,10 +92,17 @@ def add_ball(asm: Assembly) -> BallHandle:
 
 
 def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.Vector,
-                friction: sm.Expr | None = None, weight: sm.Expr = sm.S.One, label: str = "") -> sm.Expr:
+                friction: sm.Expr | None = None, weight: sm.Expr = sm.S.One, label: str = "",
+                carrier: me.ReferenceFrame | None = None) -> sm.Expr:
     """The ball pressing on a surface point with the given unit normal (pointing to the side
     the ball comes from). ``weight`` (0 or 1, a parameter) switches this contact on, so one
-    compiled model can strike any of several points. Returns the normal force expression."""
+    compiled model can strike any of several points. Returns the normal force expression.
+
+    As in the listing, the force on the ball and its reaction on the string particle act at
+    two different points once the ball has slid or sunk in, so together they form a small
+    couple that angular momentum does not balance. With ``carrier`` (the racket head) and the
+    parameter ``ball.contact_couple_on_head`` = 1 the head takes the opposite couple, which
+    restores conservation of angular momentum; the faithful default is 0."""
     k = asm.param("ball.contact_stiffness_n_m")
     c = asm.param("ball.contact_damping_ns_m")
     active = asm.param("ball.in_contact")
@@ -112,8 +119,13 @@ def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.V
         eps = asm.param("ball.friction_regularisation_m_s")
         speed = sm.sqrt(sliding.dot(sliding) + eps**2)
         total = total - friction * force / speed * sliding
+    # Conservative only without damping and after the ramp; energy tests use it so.
+    asm.add_potential(weight * active * k * depth**2 / 2)
     asm.add_force(ball.point, total)
     asm.add_force(surface, -total)
+    if carrier is not None:
+        couple = asm.param("ball.contact_couple_on_head") * offset.cross(total)
+        asm.add_torque(carrier, -couple)
     tag = f"_{label}" if label else ""
     asm.add_event(f"ball_leaves{tag}", weight * pressing + (1 - weight) * 1.0)
     asm.add_output(f"ball_force{tag}_n", force, "N", "normal force between ball and strings")

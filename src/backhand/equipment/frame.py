@@ -101,10 +101,17 @@ def add_frame(asm: Assembly, hold: str = "free", orientation: tuple = (0, 0, 0))
             asm, "out_of_plane_damping_nms_rad") * rate_out
         torque_in = -_p(asm, "in_plane_stiffness_nm_rad") * bend_in - _p(asm, "in_plane_damping_nms_rad") * rate_in
         # The listing's TORQUE(E/F, TOREF1*F1> + TOREF2*F2>): on F, and its reaction on E.
-        torque = torque_out * F.x + torque_in * F.y
+        # F2 is not the axis the in-plane angle turns about (that is E2), so the listing's
+        # spring does work cos(theta_out) times the potential's: not quite conservative when
+        # the frame bends both ways at once. racket.frame.conservative_torque_axes = 1 puts the
+        # in-plane torque on E2, the joint axis; 0 (the default) is the listing.
+        joint = _p(asm, "conservative_torque_axes")
+        torque = torque_out * F.x + torque_in * ((1 - joint) * F.y + joint * E.y)
         asm.add_torque(F, torque)
         if hold == "free":
             asm.add_torque(E, -torque)
+        asm.add_potential((_p(asm, "out_of_plane_stiffness_nm_rad") * bend_out**2
+                           + _p(asm, "in_plane_stiffness_nm_rad") * bend_in**2) / 2)
         asm.add_output("frame_bend_out_of_plane_rad", bend_out, "rad")
         asm.add_output("frame_bend_in_plane_rad", bend_in, "rad")
         asm.add_output("frame_torque_out_of_plane_nm", torque_out, "N m")
@@ -120,4 +127,6 @@ def frame_parameters(racket) -> dict[str, float]:
              "head_inertia_transverse_kgm2", "head_inertia_frontal_kgm2", "head_inertia_longitudinal_kgm2",
              "out_of_plane_stiffness_nm_rad", "out_of_plane_damping_nms_rad",
              "in_plane_stiffness_nm_rad", "in_plane_damping_nms_rad")
-    return {f"racket.frame.{n}": racket[f"frame.{n}"] for n in names}
+    values = {f"racket.frame.{n}": racket[f"frame.{n}"] for n in names}
+    values["racket.frame.conservative_torque_axes"] = 1.0 if racket["frame.torque_axes"] == "joint" else 0.0
+    return values

@@ -55,6 +55,7 @@ RACKET_SCHEMA = Schema(
         "reference.brdc_stringbed_stiffness_percent": None, "reference.brdc_frame_stiffness_percent": None,
         "reference.brdc_balance_from_butt_m": None, "reference.string_tension_lbs": None,
         "stringbed.pretension_variant": "equation",
+        "frame.torque_axes": "listing",
     },
 )
 PRETENSION_VARIANTS = ("equation", "listing")
@@ -80,6 +81,9 @@ def _check_physical(racket: Preset) -> None:
     if v["stringbed.pretension_variant"] not in PRETENSION_VARIANTS:
         raise InputError("racket.stringbed.pretension_variant", f"unknown {v['stringbed.pretension_variant']!r}",
                          f"choose one of {', '.join(PRETENSION_VARIANTS)}")
+    if v["frame.torque_axes"] not in ("listing", "joint"):
+        raise InputError("racket.frame.torque_axes", f"unknown {v['frame.torque_axes']!r}",
+                         "choose listing or joint")
     check_geometry({n: v[f"stringbed.geometry.{n}"] for n in GEOMETRY})
 
 

@@ -120,6 +120,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         # No string damping in the thesis; the option exists to let a dynamic run settle.
         damping = -_p(asm, "damping_ns_m") * u
         asm.add_force(node, mass * asm.gravity + (load + damping) * F.y)
+        asm.add_potential(-load * q)
         asm.add_output(f"string_deflection_{point[0]}_{point[1]}_m", q, "m")
     tension0 = _p(asm, "initial_tension_n")
     precedence = _p(asm, "listing_precedence")
@@ -132,6 +133,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         span = points[b].pos_from(points[a])
         length = sm.sqrt(span.dot(span))
         tension = k * (length - rest) + pretension
+        asm.add_potential(k * (length - rest) ** 2 / 2 + pretension * (length - rest))
         pull = tension / length * span  # on A toward B; B feels the opposite
         asm.add_force(points[a], pull)
         asm.add_force(points[b], -pull)

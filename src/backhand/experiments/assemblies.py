@@ -24,6 +24,7 @@ def plate() -> Assembly:
     surface = asm.origin.locatenew("plate", 0)
     surface.set_vel(asm.N, 0)
     add_contact(asm, ball, surface, asm.base.x)
+    asm.add_invariants()
     return asm
 
 
@@ -32,7 +33,8 @@ def _ball_on_strings(asm: Assembly, frame, strings) -> None:
     normal = asm.param("ball.face") * frame.F.y
     for r, c in POINTS:
         add_contact(asm, ball, strings.nodes[(r, c)], normal, friction=asm.param(f"ball.friction_mu.{r}_{c}"),
-                    weight=asm.param(f"ball.target.{r}_{c}"), label=f"{r}_{c}")
+                    weight=asm.param(f"ball.target.{r}_{c}"), label=f"{r}_{c}",
+                    carrier=frame.F if frame.F is not asm.base else None)
 
 
 def clamped_racket(hold: str = "clamped") -> Assembly:
@@ -42,6 +44,7 @@ def clamped_racket(hold: str = "clamped") -> Assembly:
     frame = add_frame(asm, hold=hold)
     strings = add_stringbed(asm, frame.F, frame.pin)
     _ball_on_strings(asm, frame, strings)
+    asm.add_invariants()
     return asm
 
 
@@ -52,6 +55,7 @@ def free_racket(with_ball: bool = True) -> Assembly:
     strings = add_stringbed(asm, frame.F, frame.pin)
     if with_ball:
         _ball_on_strings(asm, frame, strings)
+    asm.add_invariants()
     return asm
 
 
@@ -68,6 +72,7 @@ def suspended_frame() -> Assembly:
     acc = frame.handle_point.acc(asm.N)
     for i, axis in zip((1, 2, 3), (E.x, E.y, E.z), strict=True):
         asm.add_output(f"handle_acceleration_{i}_m_s2", acc.dot(axis), "m/s^2")
+    asm.add_invariants()
     return asm
 
 

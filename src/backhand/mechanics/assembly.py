@@ -84,6 +84,8 @@ class Assembly:
         self.outputs: dict[str, Output] = {}
         self.events: dict[str, sm.Expr] = {}
         self._base_functions: dict[str, sm.Function] = {}
+        self._potential: list[sm.Expr] = []
+        self._invariants = False
         if self.moving_base:
             self.base = me.ReferenceFrame("Base")
             self._set_base_motion()
@@ -131,6 +133,27 @@ class Assembly:
         """An event fires when ``expr`` falls through zero after having been positive."""
         self.events[name] = sm.sympify(expr)
 
+    def add_potential(self, expr) -> None:
+        """Potential energy stored by a conservative part of a force law (for energy checks)."""
+        self._potential.append(sm.sympify(expr))
+
+    def add_invariants(self) -> None:
+        """Output the total energy, linear momentum and angular momentum about the base origin, in
+        base components: conserved quantities that tests check."""
+        self._invariants = True
+
+    def _invariant_outputs(self) -> None:
+        kinetic = sum((body.kinetic_energy(self.N) for body in self._bodies), sm.S.Zero)
+        gravity_pe = sum((-body.mass * self.gravity.dot(body.masscenter.pos_from(self.origin))
+                          for body in self._bodies), sm.S.Zero)
+        self.add_output("kinetic_energy_j", kinetic, "J")
+        self.add_output("potential_energy_j", sum(self._potential, sm.S.Zero) + gravity_pe, "J")
+        momentum = me.linear_momentum(self.N, *self._bodies)
+        angular = me.angular_momentum(self.origin, self.N, *self._bodies)
+        for axis, unit_vector in zip("xyz", (self.base.x, self.base.y, self.base.z), strict=True):
+            self.add_output(f"linear_momentum_{axis}_kg_m_s", momentum.dot(unit_vector), "kg m/s")
+            self.add_output(f"angular_momentum_{axis}_kg_m2_s", angular.dot(unit_vector), "kg m^2/s")
+
     @property
     def coordinate_names(self) -> list[str]:
         return [name for name, _, _ in self._coordinates]
@@ -161,6 +184,8 @@ class Assembly:
     # -- derivation ---------------------------------------------------------------------------
     def derive(self) -> Equations:
         """Kane's equations of the assembly, with parameters and inputs as symbols."""
+        if self._invariants:
+            self._invariant_outputs()
         names = self.coordinate_names
         qf = [q for _, q, _ in self._coordinates]
         uf = [u for _, _, u in self._coordinates]

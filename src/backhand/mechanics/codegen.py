@@ -114,7 +114,7 @@ def generate_source(eq: Equations) -> str:
     n = len(eq.q)
     mass_entries = [(i, j) for i in range(n) for j in range(i, n) if eq.mass_matrix[i, j] != 0]
     exprs = [eq.mass_matrix[i, j] for i, j in mass_entries] + list(eq.forcing)
-    subexprs, reduced = sm.cse(exprs, symbols=sm.numbered_symbols("c"), optimizations="basic")
+    subexprs, reduced = sm.cse(exprs, symbols=sm.numbered_symbols("c"))
     mass_reduced, forcing_reduced = reduced[: len(mass_entries)], reduced[len(mass_entries):]
 
     out = [
@@ -159,7 +159,7 @@ def generate_source(eq: Equations) -> str:
         args = "t, y, p, x, g" if fname == "model_events" else "t, y, p, x, ydot, out"
         out += ["@njit(cache=True)", f"def {fname}({args}):"]
         if exprs_:
-            subs_, red_ = sm.cse(exprs_, symbols=sm.numbered_symbols("c"), optimizations="basic")
+            subs_, red_ = sm.cse(exprs_, symbols=sm.numbered_symbols("c"))
             out += _unpack(eq, with_udot=with_udot)
             out += _body(subs_, [(f"{target}[{i}]", e) for i, e in enumerate(red_)])
         else:

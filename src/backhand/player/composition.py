@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from backhand.errors import InputError
@@ -83,7 +83,8 @@ def load_skinfolds(name_or_path: str | Path | None = None) -> Skinfolds:
             if reading <= 0:
                 raise InputError(path, f"a skinfold must be positive, got {reading:g} mm")
             if reading > 100:
-                raise InputError(path, f"{reading:g} mm is not a plausible skinfold", "the file must be in mm")
+                raise InputError(path, f"{reading:g} mm is not a plausible skinfold",
+                                 "the file must be in mm")
         if max(readings) - min(readings) > RETEST_SPREAD_MM:
             warnings.warn(f"{path}: repeats differ by more than {RETEST_SPREAD_MM:g} mm; the protocol "
                           "calls for a retest", stacklevel=2)
@@ -147,17 +148,18 @@ class WobblingSplit:
     fixed_radius_m: float
 
     def as_dict(self) -> dict:
-        return {"length_m": self.length_m, "fixed_mass_kg": self.fixed_mass_kg,
-                "wobbling_mass_kg": self.wobbling_mass_kg, "fixed_com_m": self.fixed_com_m,
-                "wobbling_com_m": self.wobbling_com_m, "fixed_inertia_kgm2": list(self.fixed_inertia_kgm2),
-                "wobbling_inertia_kgm2": list(self.wobbling_inertia_kgm2), "fixed_radius_m": self.fixed_radius_m}
+        out = asdict(self)
+        for key in ("fixed_inertia_kgm2", "wobbling_inertia_kgm2"):
+            out[key] = list(out[key])
+        return out
 
 
 def split_segment(segment: SegmentInertia, fixed_fraction: float, bone_density_kg_m3: float,
                   name: str = "segment") -> WobblingSplit:
     """Eqs. 4.1-4.5: fixed bone cylinder and wobbling remainder of one segment."""
     if not 0 < fixed_fraction < 1:
-        raise InputError(f"{name}.fixed_fraction", f"must lie strictly between 0 and 1, got {fixed_fraction:g}")
+        raise InputError(f"{name}.fixed_fraction",
+                         f"must lie strictly between 0 and 1, got {fixed_fraction:g}")
     m, length, x = segment.mass_kg, segment.length_m, segment.com_from_proximal_m
     m_f = fixed_fraction * m
     m_w = m - m_f

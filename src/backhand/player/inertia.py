@@ -6,8 +6,8 @@ them are scaled by one factor until the model's whole-body mass equals the weigh
 
 What the simulation needs from it (4.3.3):
 
-- the right upper arm, forearm and hand, and the torso (hip to shoulder level) for the thorax
-  body;
+- the right upper arm, forearm and hand, and the torso (hips to the base of the neck, without
+  head and arms) for the thorax body;
 - the upper arm lengthened by the offset between the model's shoulder joint centre and the
   motion-capture one (49 mm, 4.3.3), its centre of mass moved in the same ratio;
 - the hand while gripping the racket: the hand's mass as a hollow cylinder around the handle.
@@ -151,8 +151,9 @@ class YeadonModel:
         return SegmentInertia(mass, float(length), com, tuple(float(v) for v in moments))
 
     def torso(self) -> tuple[SegmentInertia, list[float]]:
-        """Hip to shoulder level (the thorax body of the model), and the vector from its centre
-        of mass to the right shoulder joint centre (lateral, frontal, vertical)."""
+        """The torso from the hips to the base of the neck (the thorax body of the model), and
+        the vector from its centre of mass to the right shoulder joint centre (lateral, frontal,
+        vertical)."""
         model = self.right_arm_model
         solids = model._s[0:5]  # pelvis, abdomen and thorax stadium solids; head-neck excluded
         mass, com_height, moments = _solids_inertia(solids, solids[0].pos)
@@ -194,7 +195,8 @@ def segment_inertia(body: Anthropometry | None = None, weight_n: float | None = 
     """
     body = (body or load_measurements()).with_weight(weight_n)
     if not (math.isfinite(shoulder_offset_m) and shoulder_offset_m >= 0):
-        raise InputError("shoulder_offset_m", f"must be a non-negative length in m, got {shoulder_offset_m!r}")
+        raise InputError("shoulder_offset_m",
+                         f"must be a non-negative length in m, got {shoulder_offset_m!r}")
     model = yeadon_model(body)
 
     yeadon_upper_arm = model.right_arm_segment("upper_arm")

@@ -116,7 +116,8 @@ def simulated_wobble_frequency(stiffness_n_m3: float, mass_kg: float, amplitude_
                          method="DOP853", rtol=1e-10, atol=1e-12 * amplitude_m)
     x = solution.y[0]
     falling = np.flatnonzero((x[:-1] > 0) & (x[1:] <= 0))
-    crossings = times[falling] + (times[falling + 1] - times[falling]) * x[falling] / (x[falling] - x[falling + 1])
+    fraction = x[falling] / (x[falling] - x[falling + 1])  # linear interpolation within the step
+    crossings = times[falling] + (times[falling + 1] - times[falling]) * fraction
     return float((crossings.size - 1) / (crossings[-1] - crossings[0]))
 
 
@@ -155,7 +156,8 @@ def wobbling_spring(time_s, position_m, wobbling_mass_kg: float, amplitude_m: fl
     """
     estimate = vibration_frequency(time_s, position_m, slow_motion_cutoff_hz)
     amplitude = estimate.amplitude_m if amplitude_m is None else amplitude_m
-    stiffness = stiffness_for_frequency(estimate.frequency_hz, wobbling_mass_kg, amplitude, springs)
-    return {"frequency_hz": estimate.frequency_hz, "amplitude_m": amplitude, "stiffness_n_m3": stiffness,
-            "damping_ns_m": near_critical_damping(estimate.frequency_hz, wobbling_mass_kg, damping_ratio, springs),
+    frequency = estimate.frequency_hz
+    return {"frequency_hz": frequency, "amplitude_m": amplitude,
+            "stiffness_n_m3": stiffness_for_frequency(frequency, wobbling_mass_kg, amplitude, springs),
+            "damping_ns_m": near_critical_damping(frequency, wobbling_mass_kg, damping_ratio, springs),
             "damping_ratio": damping_ratio}

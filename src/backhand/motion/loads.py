@@ -1,0 +1,98 @@
+"""Net joint torques and resultant internal joint forces of the prescribed chain.
+
+:func:`joint_loads` is the entry point. Two independent formulations give the same numbers:
+
+* ``method="kane"`` (default), as the listing: Kane's method with auxiliary generalised speeds,
+  derived symbolically once and evaluated as generated numpy code
+  (:mod:`backhand.motion.kane`);
+* ``method="newton-euler"``: a recursive Newton-Euler pass in numpy
+  (:mod:`backhand.motion.newton_euler`), kept as the check.
+
+Output columns (see :data:`COLUMNS`) and their listing names:
+
+=====================================  =======  =====================================================
+column                                 listing  meaning
+=====================================  =======  =====================================================
+elbow_force_x_n, _y_n, _z_n            FEX..Z   force of the upper arm B on the forearm C at the
+                                                elbow, along the forearm axes C1, C2, C3
+elbow_force_n                          FE       its magnitude
+wrist_force_x_n, _y_n, _z_n            FWX..Z   force of the forearm C on the hand D at the wrist,
+                                                along the hand axes D1, D2, D3
+wrist_force_n                          FW       its magnitude
+shoulder_torque_rotation_nm            TORB1    moment of the thorax A on B about the shoulder,
+shoulder_torque_horizontal_adduction_nm TORB2   components along B1, B2, B3
+shoulder_torque_flexion_nm             TORB3
+elbow_torque_rotation_nm               TORC1    moment of B on C about the elbow, along C1, C2, C3
+elbow_torque_flexion_nm                TORC2    (C1: pronation-supination, C2: flexion-extension,
+elbow_torque_abduction_nm              TORC3    C3: carrying-angle axis, when the forearm angles are 0)
+wrist_torque_flexion_nm                TORD2    moment of C on D about the wrist, along D2, D3
+wrist_torque_radial_deviation_nm       TORD3
+=====================================  =======  =====================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from backhand.errors import InputError
+from backhand.motion import kane, newton_euler
+from backhand.motion.chain import ChainParameters, ChainState
+from backhand.motion.external import ExternalLoads
+
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("elbow_force_x_n", "FEX"), ("elbow_force_y_n", "FEY"), ("elbow_force_z_n", "FEZ"), ("elbow_force_n", "FE"),
+    ("wrist_force_x_n", "FWX"), ("wrist_force_y_n", "FWY"), ("wrist_force_z_n", "FWZ"), ("wrist_force_n", "FW"),
+    ("shoulder_torque_rotation_nm", "TORB1"), ("shoulder_torque_horizontal_adduction_nm", "TORB2"),
+    ("shoulder_torque_flexion_nm", "TORB3"),
+    ("elbow_torque_rotation_nm", "TORC1"), ("elbow_torque_flexion_nm", "TORC2"),
+    ("elbow_torque_abduction_nm", "TORC3"),
+    ("wrist_torque_flexion_nm", "TORD2"), ("wrist_torque_radial_deviation_nm", "TORD3"),
+)
+METHODS = ("kane", "newton-euler")
+
+
+def joint_loads(state: ChainState, params: ChainParameters | None = None, external: ExternalLoads | None = None,
+                *, method: str = "kane") -> pd.DataFrame:
+    """Joint loads at the state's samples, one row per sample, indexed by ``time_s``.
+
+    ``params`` supplies masses and inertias (default: the ones the state was computed with); its
+    lengths must be the state's. ``external``: forces and couples on the bones (see
+    :mod:`backhand.motion.external` for the sign convention)."""
+    params = params or state.params
+    if params.geometry() != state.params.geometry():
+        raise InputError("params", "segment lengths differ from those the chain state was computed with",
+                         "compute the state with the same ChainParameters")
+    if method not in METHODS:
+        raise InputError("method", f"unknown method {method!r}", f"choose one of {', '.join(METHODS)}")
+    loads = (external or ExternalLoads()).resolve(state)
+    if method == "kane":
+        raw = kane.evaluate(state, params, loads)
+    else:
+        raw = _from_reactions(state, newton_euler.joint_reactions(state, params, loads))
+    raw["FE"] = np.sqrt(raw["FEX"] ** 2 + raw["FEY"] ** 2 + raw["FEZ"] ** 2)
+    raw["FW"] = np.sqrt(raw["FWX"] ** 2 + raw["FWY"] ** 2 + raw["FWZ"] ** 2)
+    frame = pd.DataFrame({name: raw[code] for name, code in COLUMNS}, index=pd.Index(state.time, name="time_s"))
+    frame.attrs["method"] = method
+    return frame
+
+
+def _from_reactions(state: ChainState, reactions) -> dict[str, np.ndarray]:
+    """Body-axis components of the Newton-Euler joint reactions, by the listing's names."""
+    upper_arm, forearm, hand = (state.bodies[b] for b in ("upper_arm", "forearm", "hand"))
+    fe = forearm.to_body(reactions["elbow"][0])
+    fw = hand.to_body(reactions["wrist"][0])
+    tb = upper_arm.to_body(reactions["shoulder"][1])
+    tc = forearm.to_body(reactions["elbow"][1])
+    td = hand.to_body(reactions["wrist"][1])
+    out = {f"FE{a}": fe[:, i] for i, a in enumerate("XYZ")}
+    out.update({f"FW{a}": fw[:, i] for i, a in enumerate("XYZ")})
+    out.update({f"TORB{i + 1}": tb[:, i] for i in range(3)})
+    out.update({f"TORC{i + 1}": tc[:, i] for i in range(3)})
+    out.update({"TORD2": td[:, 1], "TORD3": td[:, 2]})
+    return out
+
+
+def listing_names() -> dict[str, str]:
+    """Output column -> the listing's variable."""
+    return dict(COLUMNS)

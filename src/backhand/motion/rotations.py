@@ -1,0 +1,81 @@
+"""Body-fixed 3-2-1 rotations, vectorised over time.
+
+Convention (the listing's ``DIRCOS(P, C, BODY321, q1, q2, q3)``): frame C is obtained from P by
+a rotation ``q1`` about P3, then ``q2`` about the new axis 2, then ``q3`` about the new axis 1.
+``matrix(q1, q2, q3)`` returns R with ``R[..., :, j]`` = the components in P of C's axis j, so
+``v_P = R @ v_C``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def rot_x(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def rot_y(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def rot_z(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+def matrix(q1, q2, q3) -> np.ndarray:
+    """Body-321 rotation matrix, shape (..., 3, 3)."""
+    q1, q2, q3 = np.broadcast_arrays(*(np.asarray(q, dtype=float) for q in (q1, q2, q3)))
+    return rot_z(q1) @ rot_y(q2) @ rot_x(q3)
+
+
+def angles(r: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`matrix`: the (q1, q2, q3) of a rotation, shape (..., 3); q2 in [-pi/2, pi/2]."""
+    r = np.asarray(r, dtype=float)
+    q2 = -np.arcsin(np.clip(r[..., 2, 0], -1.0, 1.0))
+    q1 = np.arctan2(r[..., 1, 0], r[..., 0, 0])
+    q3 = np.arctan2(r[..., 2, 1], r[..., 2, 2])
+    return np.stack([q1, q2, q3], -1)
+
+
+def axis_angle(axis, angle) -> np.ndarray:
+    """Rotation matrix of a right-handed rotation by ``angle`` about the unit vector ``axis``."""
+    k = np.asarray(axis, dtype=float)
+    k = k / np.linalg.norm(k)
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * kx + (1.0 - np.cos(angle)) * (kx @ kx)
+
+
+def compose(parent_rotation, parent_omega, parent_alpha, q, qd, qdd):
+    """Orientation, angular velocity and angular acceleration of a child frame, all in N.
+
+    ``parent_rotation`` (m,3,3) maps parent to N components; ``parent_omega`` and
+    ``parent_alpha`` (m,3) are the parent's angular velocity and acceleration in N; ``q``,
+    ``qd``, ``qdd`` (m,3) are the child's body-321 angles relative to the parent and their
+    first two time derivatives.
+
+    The relative angular velocity is the sum of the three rates about their own axes (the parent's
+    axis 3, the intermediate axis 2, the child's axis 1). Each axis is fixed in the frame that
+    precedes its rotation, so its time derivative in N is that frame's angular velocity crossed
+    with the axis; differentiating the sum term by term gives the angular acceleration.
+    """
+    r1 = parent_rotation @ rot_z(q[:, 0])
+    r2 = r1 @ rot_y(q[:, 1])
+    child = r2 @ rot_x(q[:, 2])
+    k1, k2, k3 = parent_rotation[:, :, 2], r1[:, :, 1], r2[:, :, 0]
+    w1 = parent_omega + qd[:, :1] * k1
+    w2 = w1 + qd[:, 1:2] * k2
+    omega = w2 + qd[:, 2:3] * k3
+    alpha = (
+        parent_alpha
+        + qdd[:, :1] * k1 + qd[:, :1] * np.cross(parent_omega, k1)
+        + qdd[:, 1:2] * k2 + qd[:, 1:2] * np.cross(w1, k2)
+        + qdd[:, 2:3] * k3 + qd[:, 2:3] * np.cross(w2, k3)
+    )
+    return child, omega, alpha
