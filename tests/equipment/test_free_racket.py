@@ -2,7 +2,6 @@
 racket, strings and ball together are conserved through the impact."""
 
 import numpy as np
-import pytest
 
 from backhand.equipment.ball import contact_coefficients, load_ball
 from backhand.equipment.racket import friction_coefficient, load_racket, racket_parameters

@@ -15,7 +15,7 @@ def _run(k=400.0, c=0.0, t_end=1.0, rtol=1e-10, atol=1e-12, events=False, force=
     plan = InputPlan(ramps={"x": ramp}) if ramp else InputPlan(constants={"x": 0.0})
     arrays = plan.arrays(["x"])
     mask = np.array([events])
-    return dopri.integrate(np.array([1.0, 0.0]), 0.0, t_end, p, *arrays, rtol, atol, 1e-4, 1e-2, sample_dt, mask,
+    return dopri.integrate(np.array([1.0, 0.0]), 0.0, t_end, p, *arrays, rtol, atol, 1e-4, 1e-2, sample_dt, 0.0, mask,
                            10_000_000)
 
 

@@ -12,7 +12,13 @@ from pathlib import Path
 from typing import Any
 
 from backhand.equipment.frame import frame_parameters
-from backhand.equipment.stringbed import BASE_STIFFNESS, FRAME_FACTOR, GEOMETRY, check_geometry, stringbed_parameters
+from backhand.equipment.stringbed import (
+    BASE_STIFFNESS,
+    FRAME_FACTOR,
+    GEOMETRY,
+    check_geometry,
+    stringbed_parameters,
+)
 from backhand.errors import InputError
 from backhand.presets import Preset, Schema, Spec, load
 

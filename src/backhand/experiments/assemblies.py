@@ -8,8 +8,6 @@ compiled model.
 
 from __future__ import annotations
 
-import sympy.physics.mechanics as me
-
 from backhand.equipment.ball import add_ball, add_contact
 from backhand.equipment.frame import add_frame
 from backhand.equipment.stringbed import POINTS, add_stringbed

@@ -11,11 +11,10 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, signal
 
 from backhand.equipment.ball import contact_coefficients, load_ball, speed_in_fitted_range
 from backhand.equipment.racket import friction_coefficient, load_racket, racket_parameters
-from backhand.equipment.stringbed import POINTS, friction_region, layout, GEOMETRY
+from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.errors import InputError
 from backhand.experiments.assemblies import model
 from backhand.mechanics.model import InputPlan, Ramp
@@ -32,7 +31,8 @@ def _check_speed(speed: float) -> float:
 def _ball_parameters(ball, normal_speed: float, ramp_s: float | None) -> tuple[dict, InputPlan]:
     k, c = contact_coefficients(ball, normal_speed)
     params = {"ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
-              "ball.in_contact": 1.0, "ball.friction_regularisation_m_s": ball["friction_regularisation_m_s"]}
+              "ball.in_contact": 1.0, "ball.friction_regularisation_m_s": ball["friction_regularisation_m_s"],
+              "ball.contact_couple_on_head": 0.0}
     plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, ramp_s or ball["force_ramp_s"])})
     return params, plan
 
@@ -84,8 +84,6 @@ def _racket_setup(racket_name: str, overrides: dict | None, point: tuple[int, in
 
 
 def _node_position(racket, point) -> tuple[float, float]:
-    from backhand.equipment.stringbed import LISTING_PARTICLE
-
     pos = layout({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY})
     return pos[LISTING_PARTICLE[point]]
 
@@ -151,6 +149,8 @@ def static_load(racket_name: str, point: tuple[int, int], mass_kg: float, *, ove
     def residual(q):
         y[strings] = q
         return m.derivative(p, y, plan)[m.n + np.asarray(strings)]
+
+    from scipy import optimize
 
     guess = np.full(len(strings), -0.005)
     solution = optimize.root(residual, guess, method="hybr", tol=tol)
@@ -266,6 +266,8 @@ def hammer_test(racket_name: str, mode: str, *, overrides: dict | None = None, p
     spectrum = np.abs(np.fft.rfft(series * np.hanning(series.size), n_fft))
     freqs = np.fft.rfftfreq(n_fft, sample_dt)
     peak_hz = float(freqs[np.argmax(spectrum)])
+    from scipy import signal
+
     envelope = np.abs(signal.hilbert(series))
     t_after = run.times[after]
     core = slice(series.size // 10, series.size * 9 // 10)  # the Hilbert envelope is poor at the ends

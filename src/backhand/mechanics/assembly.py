@@ -12,8 +12,10 @@ at run time and a sensitivity sweep never re-derives or recompiles.
 
 The *base* frame is the frame the components are described in. It is the laboratory for the
 chapter 5 experiments, and a prescribed body (the hand, a bone) in the full backhand; then its
-angular velocity and acceleration, the velocity and acceleration of its origin, and gravity,
-all in base components, are inputs.
+motion is an input: the base components of its angular velocity and of its origin's velocity,
+the time derivatives of those components, and gravity in base components. (The derivative of
+the angular velocity's components is the angular acceleration; that of the origin velocity's
+components is the origin's acceleration minus omega x v, both in base components.)
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ BASE_INPUTS = (
     "base.angular_velocity_x", "base.angular_velocity_y", "base.angular_velocity_z",
     "base.angular_acceleration_x", "base.angular_acceleration_y", "base.angular_acceleration_z",
     "base.origin_velocity_x", "base.origin_velocity_y", "base.origin_velocity_z",
-    "base.origin_acceleration_x", "base.origin_acceleration_y", "base.origin_acceleration_z",
+    "base.origin_velocity_rate_x", "base.origin_velocity_rate_y", "base.origin_velocity_rate_z",
 )
 GRAVITY_INPUTS = ("gravity.x", "gravity.y", "gravity.z")
 
@@ -61,6 +63,11 @@ class Equations:
     outputs: dict[str, Output]
     events: dict[str, sm.Expr]
     fingerprint: str
+    intermediates: list[tuple[sm.Symbol, sm.Expr]] = field(default_factory=list)  # load components
+
+    def expanded(self, expr):
+        """``expr`` with the load-component symbols replaced by their expressions."""
+        return expr.xreplace(dict(self.intermediates))
 
 
 @dataclass
@@ -116,6 +123,13 @@ class Assembly:
         u = me.dynamicsymbols(f"u{index}")
         self._coordinates.append((name, q, u))
         return q, u
+
+    def coordinate_symbol(self, name: str) -> tuple[sm.Function, sm.Function]:
+        """The coordinate and speed of an existing coordinate, by name."""
+        for existing, q, u in self._coordinates:
+            if existing == name:
+                return q, u
+        raise KeyError(f"{self.name}: no coordinate {name!r}")
 
     def add_body(self, body) -> None:
         self._bodies.append(body)
@@ -191,7 +205,8 @@ class Assembly:
         uf = [u for _, _, u in self._coordinates]
         kane = me.KanesMethod(self.N, q_ind=qf, u_ind=uf,
                               kd_eqs=[q.diff(TIME) - u for q, u in zip(qf, uf, strict=True)])
-        kane.kanes_equations(self._bodies, self._loads)
+        loads, intermediates = self._loads_through_symbols()
+        kane.kanes_equations(self._bodies, loads)
         mass = kane.mass_matrix
         forcing = kane.forcing
 
@@ -200,20 +215,24 @@ class Assembly:
         ud_sym = [sm.Symbol(f"ud_{i}", real=True) for i in range(len(uf))]
         subs = self._base_substitutions()
         subs.update({u.diff(TIME): s for u, s in zip(uf, ud_sym, strict=True)})
+        subs.update({q.diff(TIME, 2): s for q, s in zip(qf, ud_sym, strict=True)})
         subs.update({q.diff(TIME): s for q, s in zip(qf, u_sym, strict=True)})
         subs.update({u: s for u, s in zip(uf, u_sym, strict=True)})
         subs.update({q: s for q, s in zip(qf, q_sym, strict=True)})
 
         def symbolic(expr):
-            expr = sm.sympify(expr)
-            return me.msubs(expr, subs)
+            # xreplace swaps whole nodes at once, so q'' and q' go before q(t) would; it is far
+            # faster than msubs on expressions of this size.
+            return sm.sympify(expr).xreplace(subs)
 
         outputs = {name: Output(symbolic(o.expr), o.unit, o.description) for name, o in self.outputs.items()}
         events = {name: symbolic(e) for name, e in self.events.items()}
         mass_s = symbolic(mass)
         forcing_s = symbolic(forcing)
-        leftover = (mass_s.free_symbols | forcing_s.free_symbols) - set(q_sym) - set(u_sym) - set(
-            self._parameters.values()) - set(self._inputs.values())
+        intermediates_s = [(symbol, symbolic(expr)) for symbol, expr in intermediates]
+        known = set(q_sym) | set(u_sym) | set(self._parameters.values()) | set(self._inputs.values())
+        leftover = (mass_s.free_symbols | forcing_s.free_symbols) - known - {s for s, _ in intermediates}
+        leftover |= set().union(*(e.free_symbols for _, e in intermediates_s)) - known
         if leftover:
             raise RuntimeError(f"{self.name}: unresolved symbols in the equations: {sorted(map(str, leftover))}")
         fingerprint = hashlib.sha256(
@@ -224,8 +243,28 @@ class Assembly:
             parameters=list(self._parameters), parameter_symbols=list(self._parameters.values()),
             inputs=list(self._inputs), input_symbols=list(self._inputs.values()),
             mass_matrix=mass_s, forcing=forcing_s, outputs=outputs, events=events,
-            fingerprint=fingerprint,
+            fingerprint=fingerprint, intermediates=intermediates_s,
         )
+
+    def _loads_through_symbols(self):
+        """Each load's base-frame components as new symbols, with their expressions aside.
+
+        Kane's method then dots partial velocities with short symbolic vectors instead of the
+        full force laws (grip, strings, contacts), which cuts derivation time several-fold; the
+        generated code computes each force once and projects it."""
+        loads, intermediates = [], []
+        axes = (self.base.x, self.base.y, self.base.z)
+        for target, vector in self._loads:
+            vector_out = 0 * self.base.x
+            for axis in axes:
+                component = vector.dot(axis)
+                if component == 0:
+                    continue
+                symbol = sm.Symbol(f"f_{len(intermediates)}", real=True)
+                intermediates.append((symbol, component))
+                vector_out += symbol * axis
+            loads.append((target, vector_out))
+        return loads, intermediates
 
 
 def _identifier(prefix: str, name: str, index: int) -> str:

@@ -142,15 +142,17 @@ def _dense(theta, r1, r2, r3, r4, r5, out):
 
 @njit(cache=True)
 def integrate(y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_dt, table,
-              rtol, atol, h_initial, h_max, sample_dt, event_mask, max_steps):
+              rtol, atol, h_initial, h_max, sample_dt, sample_origin, event_mask, max_steps):
     """Integrate from t0 to t_end, or until an enabled event fires.
 
     Returns (status, t, y, sample_times, samples, n_samples, n_rhs_evaluations, event_index).
-    Samples are taken on the grid t0 + k*sample_dt from the dense output."""
+    The first sample is the initial state; the others lie on the grid sample_origin + k*sample_dt
+    (so that a run resumed after an event keeps the same grid), from the dense output."""
     n = y0.shape[0]
     inputs = (input_kind, input_index, ramps, (table_t0, table_dt), table)
     x = np.zeros(input_kind.shape[0])
-    n_samples_max = int((t_end - t0) / sample_dt + 1e-9) + 2
+    n_samples_max = int((t_end - t0) / sample_dt + 1e-9) + 3
+    next_sample = math.floor((t0 - sample_origin) / sample_dt + 1e-9) + 1
     sample_times = np.empty(n_samples_max)
     samples = np.empty((n_samples_max, n))
     n_events = event_mask.shape[0]
@@ -160,10 +162,10 @@ def integrate(y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_
 
     y = y0.copy()
     t = t0
-    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
-    k5 = np.empty(n); k6 = np.empty(n); k7 = np.empty(n)
-    ytmp = np.empty(n); ynew = np.empty(n); yerr = np.empty(n)
-    r2 = np.empty(n); r3 = np.empty(n); r4 = np.empty(n); r5 = np.empty(n); ys = np.empty(n)
+    stages = np.empty((7, n))
+    k1, k2, k3, k4, k5, k6, k7 = stages[0], stages[1], stages[2], stages[3], stages[4], stages[5], stages[6]
+    work = np.empty((8, n))
+    ytmp, ynew, yerr, r2, r3, r4, r5, ys = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7]
 
     _derivative(t, y, p, inputs, x, k1)
     n_rhs = 1
@@ -265,13 +267,14 @@ def integrate(y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_
                     armed[e] = True
         t_stop = t + theta_event * h
         while n_samples < n_samples_max:
-            ts = t0 + n_samples * sample_dt
+            ts = sample_origin + next_sample * sample_dt
             if ts > t_stop + 1e-12 * sample_dt:
                 break
             _dense(min(1.0, (ts - t) / h), y, r2, r3, r4, r5, ys)
             samples[n_samples] = ys
             sample_times[n_samples] = ts
             n_samples += 1
+            next_sample += 1
         if fired >= 0:
             _dense(theta_event, y, r2, r3, r4, r5, ys)
             y[:] = ys

@@ -113,12 +113,16 @@ class Model:
         return np.array([q.get(c, 0.0) for c in self.coordinates] + [u.get(c, 0.0) for c in self.coordinates])
 
     def run(self, p: np.ndarray, y0: np.ndarray, t_end: float, plan: InputPlan, *, t0: float = 0.0,
-            rtol: float = 1e-7, atol: float = 1e-8, sample_dt: float = 5e-5, h_initial: float = 1e-6,
-            h_max: float = 1e-3, events: tuple[str, ...] = (), max_steps: int = 2_000_000) -> Run:
+            rtol: float = 1e-7, atol: float = 1e-8, sample_dt: float = 5e-5, sample_origin: float | None = None,
+            h_initial: float = 1e-6, h_max: float = 1e-3, events: tuple[str, ...] = (),
+            max_steps: int = 2_000_000) -> Run:
+        """Integrate from ``t0`` to ``t_end`` (or an enabled event). Samples: the initial state,
+        then the grid ``sample_origin + k*sample_dt`` (default origin: t0)."""
         mask = np.array([name in events for name in self.events], dtype=np.bool_)
         status, t, y, ts, ys, n_samples, n_rhs, ev = self.module.integrate(
             np.asarray(y0, float), float(t0), float(t_end), np.asarray(p, float), *plan.arrays(list(self.inputs)),
-            float(rtol), float(atol), float(h_initial), float(h_max), float(sample_dt), mask, int(max_steps))
+            float(rtol), float(atol), float(h_initial), float(h_max), float(sample_dt),
+            float(t0 if sample_origin is None else sample_origin), mask, int(max_steps))
         if status < 0:
             raise RuntimeError(f"{self.key}: integration failed at t={t:.6g} s (status {status})")
         return Run(int(status), float(t), y.copy(), ts[:n_samples].copy(), ys[:n_samples].copy(), int(n_rhs),

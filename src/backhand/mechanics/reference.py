@@ -46,7 +46,7 @@ class ReferenceModel:
         eq = self.equations
         args = [eq.q, eq.u, eq.parameter_symbols, eq.input_symbols]
         self._mass = sm.lambdify(args, eq.mass_matrix, "numpy", cse=True)
-        self._forcing = sm.lambdify(args, eq.forcing, "numpy", cse=True)
+        self._forcing = sm.lambdify(args, eq.expanded(eq.forcing), "numpy", cse=True)
         self._events = {name: sm.lambdify(args, e, "numpy", cse=True) for name, e in eq.events.items()}
         self._outputs = sm.lambdify(args + [eq.udot], [o.expr for o in eq.outputs.values()], "numpy", cse=True)
         self.n = len(eq.q)

@@ -30,14 +30,14 @@ SIGNALS: tuple[Signal, ...] = (
     Signal("thorax_yaw", "angle", "ANA3", "thorax frame INTNA: 1st body-321 rotation, about N3"),
     Signal("thorax_pitch", "angle", "ANA2", "thorax frame INTNA: 2nd rotation, about the once-rotated axis 2"),
     Signal("thorax_roll", "angle", "ANA1", "thorax frame INTNA: 3rd rotation, about INTNA1"),
-    Signal("shoulder_flexion", "angle", "AAB3", "upper arm B in thorax A: 1st rotation, about A3"),
-    Signal("shoulder_horizontal_adduction", "angle", "AAB2", "2nd rotation, about the once-rotated axis 2"),
-    Signal("shoulder_rotation", "angle", "AAB1", "3rd rotation, about the humeral long axis B1"),
-    Signal("elbow_abduction", "angle", "ABC3", "forearm C in B: 1st rotation, about B3 (carrying angle)"),
-    Signal("elbow_flexion", "angle", "ABC2", "2nd rotation, about the once-rotated axis 2"),
-    Signal("forearm_rotation", "angle", "ABC1", "3rd rotation, about the forearm long axis C1"),
-    Signal("wrist_radial_deviation", "angle", "ACD3", "hand D in C: 1st rotation, about C3"),
-    Signal("wrist_flexion", "angle", "ACD2", "2nd rotation, about the once-rotated axis 2 (= D2)"),
+    Signal("shoulder_flexion", "angle", "AAB3", "upper arm B in thorax A: 1st rotation, about A3; + raises B1 from A1 towards A2"),
+    Signal("shoulder_horizontal_adduction", "angle", "AAB2", "2nd rotation, about the once-rotated axis 2; + swings B1 towards -A3"),
+    Signal("shoulder_external_rotation", "angle", "AAB1", "3rd rotation, about the humeral long axis B1"),
+    Signal("elbow_flexion", "angle", "ABC3", "forearm C in B: 1st rotation, about B3 (the lateral axis)"),
+    Signal("elbow_adduction", "angle", "ABC2", "2nd rotation, about the once-rotated axis 2; carrying angle (valgus < 0)"),
+    Signal("forearm_supination", "angle", "ABC1", "3rd rotation, about the forearm long axis C1"),
+    Signal("wrist_flexion", "angle", "ACD3", "hand D in C: 1st rotation, about C3 (the radial axis)"),
+    Signal("wrist_ulnar_deviation", "angle", "ACD2", "2nd rotation, about the once-rotated axis 2 (= D2, palmar)"),
 )
 
 SIGNAL_NAMES: tuple[str, ...] = tuple(s.name for s in SIGNALS)

@@ -8,7 +8,9 @@
 * ``method="newton-euler"``: a recursive Newton-Euler pass in numpy
   (:mod:`backhand.motion.newton_euler`), kept as the check.
 
-Output columns (see :data:`COLUMNS`) and their listing names:
+Each torque is named after the joint movement whose axis coincides with that body axis when the
+joint's angles are zero (docs/motion.md); a positive component tends to turn the distal bone in
+that movement's positive sense. Output columns (see :data:`COLUMNS`) and their listing names:
 
 =====================================  =======  =====================================================
 column                                 listing  meaning
@@ -19,14 +21,14 @@ elbow_force_n                          FE       its magnitude
 wrist_force_x_n, _y_n, _z_n            FWX..Z   force of the forearm C on the hand D at the wrist,
                                                 along the hand axes D1, D2, D3
 wrist_force_n                          FW       its magnitude
-shoulder_torque_rotation_nm            TORB1    moment of the thorax A on B about the shoulder,
+shoulder_torque_external_rotation_nm   TORB1    moment of the thorax A on B about the shoulder,
 shoulder_torque_horizontal_adduction_nm TORB2   components along B1, B2, B3
 shoulder_torque_flexion_nm             TORB3
-elbow_torque_rotation_nm               TORC1    moment of B on C about the elbow, along C1, C2, C3
-elbow_torque_flexion_nm                TORC2    (C1: pronation-supination, C2: flexion-extension,
-elbow_torque_abduction_nm              TORC3    C3: carrying-angle axis, when the forearm angles are 0)
-wrist_torque_flexion_nm                TORD2    moment of C on D about the wrist, along D2, D3
-wrist_torque_radial_deviation_nm       TORD3
+elbow_torque_supination_nm             TORC1    moment of B on C about the elbow, along C1, C2, C3
+elbow_torque_adduction_nm              TORC2
+elbow_torque_flexion_nm                TORC3
+wrist_torque_ulnar_deviation_nm        TORD2    moment of C on D about the wrist, along D2, D3
+wrist_torque_flexion_nm                TORD3
 =====================================  =======  =====================================================
 """
 
@@ -43,11 +45,11 @@ from backhand.motion.external import ExternalLoads
 COLUMNS: tuple[tuple[str, str], ...] = (
     ("elbow_force_x_n", "FEX"), ("elbow_force_y_n", "FEY"), ("elbow_force_z_n", "FEZ"), ("elbow_force_n", "FE"),
     ("wrist_force_x_n", "FWX"), ("wrist_force_y_n", "FWY"), ("wrist_force_z_n", "FWZ"), ("wrist_force_n", "FW"),
-    ("shoulder_torque_rotation_nm", "TORB1"), ("shoulder_torque_horizontal_adduction_nm", "TORB2"),
+    ("shoulder_torque_external_rotation_nm", "TORB1"), ("shoulder_torque_horizontal_adduction_nm", "TORB2"),
     ("shoulder_torque_flexion_nm", "TORB3"),
-    ("elbow_torque_rotation_nm", "TORC1"), ("elbow_torque_flexion_nm", "TORC2"),
-    ("elbow_torque_abduction_nm", "TORC3"),
-    ("wrist_torque_flexion_nm", "TORD2"), ("wrist_torque_radial_deviation_nm", "TORD3"),
+    ("elbow_torque_supination_nm", "TORC1"), ("elbow_torque_adduction_nm", "TORC2"),
+    ("elbow_torque_flexion_nm", "TORC3"),
+    ("wrist_torque_ulnar_deviation_nm", "TORD2"), ("wrist_torque_flexion_nm", "TORD3"),
 )
 METHODS = ("kane", "newton-euler")
 

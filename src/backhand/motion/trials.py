@@ -1,0 +1,194 @@
+"""The six bundled trials (1, 8, 24, 31, 36, 56): impact conditions, grip and RECONSTRUCTED motion.
+
+Each trial is a preset ``presets/trials/trial-NN.toml`` (every value with its table as source)
+plus ``trial-NN-motion.csv``, joint-angle histories in the format of
+:mod:`backhand.motion.csvfile`. The histories are reconstructed, not measured: the document's
+joint-angle graphs did not survive, so :mod:`backhand.motion.reconstruct` rebuilt them from the
+impact conditions (docs/trials.md). Every trial says so in ``reconstructed`` and its description.
+
+    >>> trial = load_trial(36)
+    >>> trial.racket, trial.reconstructed
+    ('lm8-75', True)
+    >>> values, rates, accelerations = trial.motion.evaluate([0.0, 0.01])
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from backhand import presets
+from backhand.errors import InputError
+from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
+from backhand.motion.spline import JointAngleHistory
+
+TRIAL_NUMBERS = (1, 8, 24, 31, 36, 56)
+RACKETS = ("lm-prestige-57", "lm-prestige-70", "lm8-57", "lm8-75")
+IMPACT_POINTS = tuple(f"{r},{c}" for r in (-1, 0, 1) for c in (-1, 0, 1))
+
+_S = presets.Spec
+SCHEMA = presets.Schema(
+    "trials",
+    {
+        "reconstructed": _S("bool"),
+        "trial.number": _S("positive"),
+        "trial.racket": _S("choice", choices=RACKETS),
+        "trial.string_tension_lbs": _S("positive", "lbs"),
+        "trial.groundstroke": _S("choice", choices=("topspin", "slice")),
+        "trial.impact_point": _S("choice", choices=IMPACT_POINTS),
+        "trial.impact_location_code": _S("positive"),
+        "impact.ball_inbound_velocity_m_s": _S("vector", "m/s", length=3),
+        "impact.relative_velocity_m_s": _S("vector", "m/s", length=3),
+        "impact.racket_velocity_m_s": _S("vector", "m/s", length=3),
+        "impact.racket_angles_deg": _S("vector", "deg", length=3),
+        "impact.ball_position_m": _S("vector", "m", length=3),
+        "performance.ball_outbound_velocity_m_s": _S("vector", "m/s", length=3),
+        "performance.contact_time_ms": _S("positive", "ms"),
+        "grip.hypothenar_stiffness_n_m": _S("nonnegative", "N/m"),
+        "grip.thenar_stiffness_n_m": _S("nonnegative", "N/m"),
+        "grip.hypothenar_damping_ns_m2": _S("nonnegative", "N s/m^2"),
+        "grip.thenar_damping_ns_m2": _S("nonnegative", "N s/m^2"),
+        "grip.handle_torsion_stiffness_nm_rad": _S("nonnegative", "N m/rad"),
+        "grip.handle_torsion_damping_nms_rad2": _S("nonnegative", "N m s/rad^2"),
+        "grip.hypothenar_preload_n": _S("real", "N"),
+        "grip.thenar_preload_n": _S("real", "N"),
+        "grip.match_score_percent": _S("nonnegative", "%"),
+        "racket_in_hand.orientation_rad": _S("vector", "rad", length=3),
+        "reconstruction.face_tilt_deg": _S("real", "deg"),
+        "reconstruction.face_yaw_deg": _S("real", "deg"),
+        "reconstruction.wrist_flexion_after_impact_deg": _S("real", "deg"),
+    },
+)
+
+
+@dataclass(frozen=True)
+class GripParameters:
+    """Hand-racket interface of one trial (Table 4.7), listing names in brackets."""
+
+    hypothenar_stiffness_n_m: float  # KH
+    thenar_stiffness_n_m: float  # KT
+    hypothenar_damping_ns_m2: float  # CH
+    thenar_damping_ns_m2: float  # CT
+    handle_torsion_stiffness_nm_rad: float  # KTORE
+    handle_torsion_damping_nms_rad2: float  # CTORE
+    hypothenar_preload_n: float  # RH0
+    thenar_preload_n: float  # RT0
+    match_score_percent: float  # S_GRIP
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One bundled trial. Vectors are in the global frame N (x, y, z; z up, y the outbound
+    ball direction), SI units unless the name says otherwise."""
+
+    number: int
+    name: str
+    description: str
+    reconstructed: bool
+    racket: str
+    string_tension_lbs: float
+    groundstroke: str
+    impact_point: str
+    impact_location_code: int
+    ball_inbound_velocity_m_s: np.ndarray
+    relative_velocity_m_s: np.ndarray
+    racket_velocity_m_s: np.ndarray
+    racket_angles_deg: np.ndarray
+    ball_position_m: np.ndarray
+    ball_outbound_velocity_m_s: np.ndarray
+    contact_time_ms: float
+    grip: GripParameters
+    racket_in_hand_orientation_rad: np.ndarray
+    face_tilt_deg: float
+    face_yaw_deg: float
+    wrist_flexion_after_impact_deg: float
+    motion_path: Path
+    sources: dict[str, str] = field(repr=False)
+    preset: presets.Preset = field(repr=False)
+    _with_motion: bool = field(default=True, repr=False)
+
+    @cached_property
+    def motion(self) -> JointAngleHistory:
+        """The reconstructed joint-angle histories, fitted by interpolating quintic splines (the
+        samples are noise-free)."""
+        if not self._with_motion:
+            raise InputError("trial.motion", "loaded without motion", "call load_trial(n) to read it")
+        return JointAngleHistory.from_csv(self.motion_path, noise_sd=0.0)
+
+    def chain_state(self, time_s, params: ChainParameters | None = None) -> ChainState:
+        """The prescribed chain's kinematics at ``time_s`` (s, impact at 0)."""
+        return chain_state_from_motion(self.motion, time_s, params)
+
+
+def trial_name(number: int) -> str:
+    return f"trial-{number:02d}"
+
+
+def _folder() -> Path:
+    return Path(str(resources.files("backhand.presets") / "trials"))
+
+
+def load_trial(number: int | str, *, with_motion: bool = True) -> Trial:
+    """A bundled trial by number (1, 8, 24, 31, 36, 56) or name (``"trial-36"``)."""
+    text = str(number).strip().lower().removeprefix("trial-").removeprefix("trial")
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n not in TRIAL_NUMBERS:
+        raise InputError("trial", f"unknown trial {number!r}",
+                         f"choose one of {', '.join(str(t) for t in TRIAL_NUMBERS)}")
+    p = presets.load("trials", trial_name(n), SCHEMA)
+    v = p.values
+
+    def vec(path):
+        return np.array(v[path], dtype=float)
+
+    if int(v["trial.number"]) != n:
+        raise InputError("trial.number", f"file {trial_name(n)} holds trial {v['trial.number']:g}")
+    grip = GripParameters(**{k: float(x) for k, x in p.section("grip").items()})
+    return Trial(
+        number=n, name=p.name, description=p.description, reconstructed=bool(v["reconstructed"]),
+        racket=v["trial.racket"], string_tension_lbs=v["trial.string_tension_lbs"],
+        groundstroke=v["trial.groundstroke"], impact_point=v["trial.impact_point"],
+        impact_location_code=int(v["trial.impact_location_code"]),
+        ball_inbound_velocity_m_s=vec("impact.ball_inbound_velocity_m_s"),
+        relative_velocity_m_s=vec("impact.relative_velocity_m_s"),
+        racket_velocity_m_s=vec("impact.racket_velocity_m_s"),
+        racket_angles_deg=vec("impact.racket_angles_deg"), ball_position_m=vec("impact.ball_position_m"),
+        ball_outbound_velocity_m_s=vec("performance.ball_outbound_velocity_m_s"),
+        contact_time_ms=v["performance.contact_time_ms"], grip=grip,
+        racket_in_hand_orientation_rad=vec("racket_in_hand.orientation_rad"),
+        face_tilt_deg=v["reconstruction.face_tilt_deg"], face_yaw_deg=v["reconstruction.face_yaw_deg"],
+        wrist_flexion_after_impact_deg=v["reconstruction.wrist_flexion_after_impact_deg"],
+        motion_path=_folder() / f"{trial_name(n)}-motion.csv", sources=dict(p.sources), preset=p,
+        _with_motion=with_motion,
+    )
+
+
+def face_angles_from_table(racket_angles_deg) -> tuple[float, float]:
+    """Our reading of Table 6.3's racket angles as (face tilt, face yaw) in degrees: the face opens
+    by minus the y angle, and turns about the vertical by the z angle plus 90 deg (docs/trials.md)."""
+    _, y, z = (float(a) for a in racket_angles_deg)
+    return -y, z + 90.0
+
+
+def trial_targets(trial: Trial):
+    """What the reconstruction must meet at impact, from a trial's file."""
+    from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, ImpactTargets
+
+    if not np.allclose(trial.racket_in_hand_orientation_rad, GRIP_ORIENTATION_RAD):
+        raise InputError("racket_in_hand.orientation_rad", "the reconstruction uses the listing's grip frame",
+                         f"set it to {list(GRIP_ORIENTATION_RAD)}")
+    return ImpactTargets(
+        racket=trial.racket, impact_point=trial.impact_point,
+        racket_velocity_m_s=tuple(trial.racket_velocity_m_s),
+        face_tilt_rad=math.radians(trial.face_tilt_deg), face_yaw_rad=math.radians(trial.face_yaw_deg),
+        groundstroke=trial.groundstroke, ball_position_m=tuple(trial.ball_position_m),
+        wrist_flexion_after_impact_rad=math.radians(trial.wrist_flexion_after_impact_deg),
+    )
