@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "backhand.experiments.cli",
     "backhand.player.cli",
     "backhand.studies.cli",
+    "backhand.studies.chapter5",
     "backhand.bench",
 )
 

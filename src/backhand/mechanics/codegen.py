@@ -113,10 +113,12 @@ def generate_source(eq: Equations) -> str:
     """Python source of the model functions followed by the integrator."""
     n = len(eq.q)
     mass_entries = [(i, j) for i in range(n) for j in range(i, n) if eq.mass_matrix[i, j] != 0]
-    exprs = [e for _, e in eq.intermediates] + [eq.mass_matrix[i, j] for i, j in mass_entries] + list(eq.forcing)
-    subexprs, reduced = sm.cse(exprs, symbols=sm.numbered_symbols("c"))
-    loads_reduced, reduced = reduced[: len(eq.intermediates)], reduced[len(eq.intermediates):]
+    # Two passes: the load components first (they are symbols in the forcing), then the rest.
+    names = sm.numbered_symbols("c")
+    subexprs, loads_reduced = sm.cse([e for _, e in eq.intermediates], symbols=names)
     subexprs += [(symbol, e) for (symbol, _), e in zip(eq.intermediates, loads_reduced, strict=True)]
+    more, reduced = sm.cse([eq.mass_matrix[i, j] for i, j in mass_entries] + list(eq.forcing), symbols=names)
+    subexprs += more
     mass_reduced, forcing_reduced = reduced[: len(mass_entries)], reduced[len(mass_entries):]
 
     out = [

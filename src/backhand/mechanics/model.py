@@ -160,7 +160,7 @@ def compile_assembly(key: str, factory: Callable[[], Assembly]) -> Model:
         log.warning("rebuilding model cache %s: checksum mismatch", path)
     if module is None:
         started = time.perf_counter()
-        equations = factory().derive()
+        equations = derive_equations(key, factory, rebuild=True)
         codegen.write_module(path, codegen.generate_source(equations))
         log.info("derived %s in %.1f s", key, time.perf_counter() - started)
         module = codegen.import_module(path)
@@ -168,3 +168,25 @@ def compile_assembly(key: str, factory: Callable[[], Assembly]) -> Model:
                   tuple(module.OUTPUTS), tuple(module.OUTPUT_UNITS), tuple(module.EVENTS))
     _LOADED[full_key] = model
     return model
+
+
+def derive_equations(key: str, factory: Callable[[], Assembly], rebuild: bool = False):
+    """The symbolic equations of an assembly (for the reference path), kept on disk beside the
+    compiled module as a pickle with a checksum; a stale or damaged file is derived again."""
+    import hashlib
+    import pickle
+
+    path = codegen.cache_dir() / f"{codegen.cache_key(key)}.equations.pickle"
+    digest_path = path.with_suffix(".sha256")
+    if not rebuild and path.exists() and digest_path.exists():
+        data = path.read_bytes()
+        if hashlib.sha256(data).hexdigest() == digest_path.read_text().strip():
+            try:
+                return pickle.loads(data)
+            except Exception as exc:  # damaged: derive again
+                log.warning("re-deriving %s: %s", key, exc)
+    equations = factory().derive()
+    data = pickle.dumps(equations)
+    path.write_bytes(data)
+    digest_path.write_text(hashlib.sha256(data).hexdigest())
+    return equations

@@ -80,11 +80,13 @@ class Priors:
     thorax_lean: Prior = Prior(15 * DEG, 10 * DEG, "assumed forward lean of the upper trunk")
     thorax_side_bend: Prior = Prior(0.0, 10 * DEG, "assumed")
     elbow_flexion: Prior = Prior(15 * DEG, 10 * DEG, "arm nearly straight at impact (2.2.7)")
-    elbow_abduction: Prior = Prior(10 * DEG, 5 * DEG, "carrying angle (2.2.6, Challis 1991)")
+    elbow_adduction: Prior = Prior(-10 * DEG, 5 * DEG, "valgus carrying angle (2.2.6, Challis 1991)")
     wrist_flexion: Prior = Prior(-23 * DEG, 10 * DEG, "experts: wrist extended 23 deg (Blackwell & Cole 1994)")
-    wrist_radial_deviation: Prior = Prior(0.0, 10 * DEG, "assumed near neutral")
+    wrist_ulnar_deviation: Prior = Prior(0.0, 15 * DEG, "assumed near neutral")
+    forearm_supination: Prior = Prior(-90 * DEG, 45 * DEG, "forearm near mid-pronation holding the handle, "
+                                      "from full supination at zero; assumed")
     racket_elevation: Prior = Prior(0.0, 10 * DEG, "assumed near horizontal long axis")
-    free_angle_sd: float = math.pi  # shoulder angles and forearm rotation: left to the constraints
+    free_angle_sd: float = math.pi  # the shoulder angles: left to the constraints
     # Rates at impact.
     thorax_velocity_y: Prior = Prior(0.5, 0.5, "forward movement of the body (2.2.7), assumed magnitude")
     thorax_velocity_other: Prior = Prior(0.0, 0.2, "assumed")
@@ -93,12 +95,13 @@ class Priors:
     shoulder_flexion_rate_topspin: Prior = Prior(2.0, 3.0, "arm rising through a topspin drive, assumed")
     shoulder_flexion_rate_slice: Prior = Prior(-4.0, 3.0, "shoulder extension: the slice 'chops' down (4.2.2)")
     shoulder_horizontal_adduction_rate: Prior = Prior(-8.0, 5.0, "horizontal abduction drives the swing")
-    shoulder_rotation_rate: Prior = Prior(5.0, 5.0, "external rotation (Elliott & Christmass 1995)")
+    shoulder_external_rotation_rate: Prior = Prior(5.0, 5.0, "external rotation (Elliott & Christmass 1995)")
     elbow_flexion_rate: Prior = Prior(0.0, 3.0, "small elbow motion near impact (Wang et al. 1998)")
-    elbow_abduction_rate: Prior = Prior(0.0, 0.5, "carrying angle nearly constant")
-    forearm_rotation_rate: Prior = Prior(3.0, 5.0, "supination (Elliott & Christmass 1995)")
+    elbow_adduction_rate: Prior = Prior(0.0, 0.5, "carrying angle nearly constant")
+    forearm_supination_rate: Prior = Prior(3.0, 5.0, "supination (Elliott & Christmass 1995)")
     wrist_flexion_rate: Prior = Prior(-5.0, 5.0, "wrist moving into extension at impact (Blackwell & Cole)")
-    wrist_radial_deviation_rate: Prior = Prior(0.0, 3.0, "assumed")
+    wrist_ulnar_deviation_rate: Prior = Prior(5.0, 10.0, "wrist uncocking from radial towards ulnar "
+                                              "deviation (Riek et al. 1999; Wang et al. 1998), assumed size")
     # Shape of the histories.
     peak_time_s: float = -0.010
     profile_width_s: float = 0.080
@@ -180,12 +183,13 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
     offset = _impact_point_offset(targets, params)
     ball = np.asarray(targets.ball_position_m, dtype=float)
     pose_priors = [(0, priors.thorax_opening), (1, priors.thorax_lean), (2, priors.thorax_side_bend),
-                   (3 + INDEX["elbow_abduction"] - 6, priors.elbow_abduction),
+                   (3 + INDEX["elbow_adduction"] - 6, priors.elbow_adduction),
                    (3 + INDEX["elbow_flexion"] - 6, priors.elbow_flexion),
-                   (3 + INDEX["wrist_radial_deviation"] - 6, priors.wrist_radial_deviation),
-                   (3 + INDEX["wrist_flexion"] - 6, priors.wrist_flexion), (11, priors.racket_elevation)]
-    free = [3 + INDEX[n] - 6 for n in ("shoulder_flexion", "shoulder_horizontal_adduction", "shoulder_rotation",
-                                       "forearm_rotation")]
+                   (3 + INDEX["wrist_ulnar_deviation"] - 6, priors.wrist_ulnar_deviation),
+                   (3 + INDEX["wrist_flexion"] - 6, priors.wrist_flexion),
+                   (3 + INDEX["forearm_supination"] - 6, priors.forearm_supination), (11, priors.racket_elevation)]
+    free = [3 + INDEX[n] - 6 for n in ("shoulder_flexion", "shoulder_horizontal_adduction",
+                                       "shoulder_external_rotation")]
     zeros = np.zeros((1, N_SIGNALS))
 
     def residuals(x):
@@ -218,9 +222,10 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
         "thorax_z": priors.thorax_velocity_other, "thorax_yaw": priors.thorax_yaw_rate,
         "thorax_pitch": priors.thorax_other_rate, "thorax_roll": priors.thorax_other_rate,
         "shoulder_flexion": flexion, "shoulder_horizontal_adduction": priors.shoulder_horizontal_adduction_rate,
-        "shoulder_rotation": priors.shoulder_rotation_rate, "elbow_abduction": priors.elbow_abduction_rate,
-        "elbow_flexion": priors.elbow_flexion_rate, "forearm_rotation": priors.forearm_rotation_rate,
-        "wrist_radial_deviation": priors.wrist_radial_deviation_rate, "wrist_flexion": priors.wrist_flexion_rate,
+        "shoulder_external_rotation": priors.shoulder_external_rotation_rate,
+        "elbow_adduction": priors.elbow_adduction_rate, "elbow_flexion": priors.elbow_flexion_rate,
+        "forearm_supination": priors.forearm_supination_rate,
+        "wrist_ulnar_deviation": priors.wrist_ulnar_deviation_rate, "wrist_flexion": priors.wrist_flexion_rate,
     }
     for name, prior in table.items():
         mean[INDEX[name]], sd[INDEX[name]] = prior.mean, prior.sd

@@ -10,7 +10,7 @@ from backhand.report.plots import trace_plot
 
 FIGURES = {
     "elbow_force.png": (["elbow_force_n"], "resultant elbow joint force (N)"),
-    "elbow_torques.png": (["elbow_torque_flexion_nm", "elbow_torque_rotation_nm", "elbow_torque_abduction_nm"],
+    "elbow_torques.png": (["elbow_torque_flexion_nm", "elbow_torque_supination_nm", "elbow_torque_adduction_nm"],
                           "net elbow joint torque (N m)"),
     "wrist_force.png": (["wrist_force_n"], "resultant wrist joint force (N)"),
     "grip_forces.png": (["grip_hypothenar_force_n", "grip_thenar_force_n"], "net grip force (N)"),

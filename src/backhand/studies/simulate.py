@@ -64,6 +64,8 @@ OPTIONS = {  # path: (default, spec)
     "options.wobbling_springs": ("table-4.3", Spec("choice", choices=("table-4.3", "listing"))),
     "options.joint_load_method": ("kane", Spec("choice", choices=("kane", "newton-euler"))),
     "options.racket": (True, Spec("bool")),
+    "options.ball": (True, Spec("bool")),
+    "options.gravity": (True, Spec("bool")),
     "grip.damping_as_printed": (False, Spec("bool")),
 }
 
@@ -83,7 +85,7 @@ def _grid(end_s: float) -> np.ndarray:
     return np.arange(0.0, end_s + 5 * INPUT_DT, INPUT_DT)
 
 
-def base_inputs(body, origin) -> dict[str, np.ndarray]:
+def base_inputs(body, origin, gravity_m_s2: float = GRAVITY) -> dict[str, np.ndarray]:
     """Moving-base inputs for a prescribed body: its angular velocity and origin velocity in body
     components, their time derivatives, and gravity in body components."""
     rot = body.rotation
@@ -96,7 +98,7 @@ def base_inputs(body, origin) -> dict[str, np.ndarray]:
         columns[f"base.angular_acceleration_{axis}"] = to_body(body.angular_acceleration)[:, i]
         columns[f"base.origin_velocity_{axis}"] = v[:, i]
     rate = to_body(origin.acceleration) - np.cross(w, v)
-    gravity = to_body(np.array([0.0, 0.0, -GRAVITY]))
+    gravity = to_body(np.broadcast_to([0.0, 0.0, -gravity_m_s2], w.shape))
     for i, axis in enumerate("xyz"):
         columns[f"base.origin_velocity_rate_{axis}"] = rate[:, i]
         columns[f"gravity.{axis}"] = gravity[:, i]
@@ -167,8 +169,13 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
     if options["options.wobbling_springs"] == "listing":
         for segment, (k, c) in LISTING_WOBBLING_SPRINGS.items():
             wobbling[segment].update(stiffness_n_m3=k, damping_ns_m=c)
-    return Setup(trial, impact, racket_preset, load_ball(), ChainParameters(), grip, wobbling, options,
+    chain = ChainParameters(gravity_m_s2=-GRAVITY if options["options.gravity"] else 0.0)
+    return Setup(trial, impact, racket_preset, load_ball(), chain, grip, wobbling, options,
                  end_ms * 1e-3, sample_ms * 1e-3, rtol, atol)
+
+
+def _gravity(setup: Setup) -> float:
+    return GRAVITY if setup.options["options.gravity"] else 0.0
 
 
 # -- the racket group ------------------------------------------------------------------------------
@@ -237,11 +244,23 @@ def solve_initial_grip_forces(m, values: dict, y0: np.ndarray, plan: InputPlan) 
     return dict(zip(INITIAL_FORCES, solution.tolist(), strict=True))
 
 
-def run_racket(setup: Setup, chain: ChainState) -> dict[str, Any]:
+@dataclass
+class RacketProblem:
+    """The racket group ready to integrate: model, parameters, initial state, inputs."""
+
+    model: Any
+    values: dict[str, float]
+    y0: np.ndarray
+    plan: InputPlan
+    event: str
+    inbound_normal_speed_m_s: float
+
+
+def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     m = model("backhand-racket")
     hand = chain.bodies["hand"]
     hand_com = chain.points["hand_com"]
-    plan = InputPlan(columns=base_inputs(hand, hand_com), grid_t0=0.0, grid_dt=INPUT_DT)
+    plan = InputPlan(columns=base_inputs(hand, hand_com, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
     ramp = setup.options
     plan.ramps = {
         "ramp.ball_force": Ramp(0.0, ramp["options.ball_force_ramp_s"]),
@@ -264,11 +283,18 @@ def run_racket(setup: Setup, chain: ChainState) -> dict[str, Any]:
           "racket.handle_angle_3": angles[0], "racket.handle_angle_2": angles[1],
           "racket.handle_angle_1": angles[2], "ball.x": node[0], "ball.y": node[1], "ball.z": node[2]}
     y0 = m.state(q0, {"ball.x": ball_velocity[0], "ball.y": ball_velocity[1], "ball.z": ball_velocity[2]})
+    if not setup.options["options.ball"]:
+        values["ball.in_contact"] = 0.0
     values.update(solve_initial_grip_forces(m, values, y0, plan))
+    return RacketProblem(m, values, y0, plan, f"ball_leaves_{setup.point[0]}_{setup.point[1]}", abs(approach))
+
+
+def run_racket(setup: Setup, chain: ChainState) -> dict[str, Any]:
+    problem = racket_problem(setup, chain)
+    m, values, y0, plan, event = problem.model, problem.values, problem.y0, problem.plan, problem.event
     p = m.parameter_vector(values)
-    event = f"ball_leaves_{setup.point[0]}_{setup.point[1]}"
     kwargs = dict(rtol=setup.rtol, atol=setup.atol, sample_dt=setup.sample_s, sample_origin=0.0, h_max=2e-4)
-    contact = m.run(p, y0, setup.end_s, plan, events=(event,), **kwargs)
+    contact = m.run(p, y0, setup.end_s, plan, events=(event,) if setup.options["options.ball"] else (), **kwargs)
     runs = [(contact, p)]
     if contact.event == event and contact.t < setup.end_s:
         p_free = p.copy()
@@ -284,7 +310,8 @@ def run_racket(setup: Setup, chain: ChainState) -> dict[str, Any]:
     contact_time = contact.t if contact.event == event else math.nan
     separation = _global_ball_velocity(contact.y, m, chain, contact.t) if contact.event == event else None
     return {"series": series[on_grid].reset_index(drop=True), "contact_time_s": contact_time,
-            "ball_velocity_out": separation, "values": values, "inbound_normal_speed_m_s": abs(approach),
+            "ball_velocity_out": separation, "values": values,
+            "inbound_normal_speed_m_s": problem.inbound_normal_speed_m_s,
             "n_rhs": sum(r.n_rhs for r, _ in runs)}
 
 
@@ -309,7 +336,7 @@ def run_wobbling(setup: Setup, chain: ChainState, segment: str) -> pd.DataFrame:
     body = chain.bodies[segment]
     origin = body.origin
     length = {"upper_arm": setup.chain.upper_arm_length_m, "forearm": setup.chain.forearm_length_m}[segment]
-    plan = InputPlan(columns=base_inputs(body, origin), grid_t0=0.0, grid_dt=INPUT_DT)
+    plan = InputPlan(columns=base_inputs(body, origin, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
     values = {f"wobbling.{k}": v for k, v in setup.wobbling[segment].items()} | {"wobbling.length_m": length}
     p = m.parameter_vector(values)
     # The listing starts the tissue 10 micrometres off the bone: the spring direction is then defined.
@@ -321,8 +348,9 @@ def run_wobbling(setup: Setup, chain: ChainState, segment: str) -> pd.DataFrame:
 
 # -- joint loads -----------------------------------------------------------------------------------
 
-def _to_n(body, frame: pd.DataFrame, prefix: str) -> np.ndarray:
-    local = frame[[f"{prefix}_{a}" for a in "xyz"]].to_numpy()
+def _to_n(body, frame: pd.DataFrame, pattern: str) -> np.ndarray:
+    """Columns ``pattern`` (with {} for x, y, z) in body axes, as vectors in N."""
+    local = frame[[pattern.format(a) for a in "xyz"]].to_numpy()
     return np.einsum("kij,kj->ki", body.rotation, local)
 
 
@@ -331,23 +359,23 @@ def external_loads(setup: Setup, chain: ChainState, racket: pd.DataFrame | None,
     b, c, d = (chain.bodies[n] for n in ("upper_arm", "forearm", "hand"))
     length_b, length_c = setup.chain.upper_arm_length_m, setup.chain.forearm_length_m
     forces = [
-        PointForce("upper_arm", _to_n(b, upper, "bone_proximal_force") + 0.0, offset_m=[0.0, 0.0, 0.0],
+        PointForce("upper_arm", _to_n(b, upper, "bone_proximal_force_{}_n"), offset_m=[0.0, 0.0, 0.0],
                    label="upper-arm tissue, shoulder"),
-        PointForce("upper_arm", _to_n(b, upper, "bone_distal_force"), offset_m=[length_b, 0.0, 0.0],
+        PointForce("upper_arm", _to_n(b, upper, "bone_distal_force_{}_n"), offset_m=[length_b, 0.0, 0.0],
                    label="upper-arm tissue, elbow"),
-        PointForce("forearm", _to_n(c, fore, "bone_distal_force"), offset_m=[length_c, 0.0, 0.0],
+        PointForce("forearm", _to_n(c, fore, "bone_distal_force_{}_n"), offset_m=[length_c, 0.0, 0.0],
                    label="forearm tissue, wrist"),
     ]
     # The listing ties the forearm tissue's proximal spring to P2, a point of the upper arm.
     if setup.options["options.forearm_tissue_anchor"] == "upper_arm":
-        forces.append(PointForce("upper_arm", _to_n(b, fore, "bone_proximal_force"), offset_m=[length_b, 0.0, 0.0],
+        forces.append(PointForce("upper_arm", _to_n(b, fore, "bone_proximal_force_{}_n"), offset_m=[length_b, 0.0, 0.0],
                                  label="forearm tissue, elbow (on the upper arm, as the listing)"))
     else:
-        forces.append(PointForce("forearm", _to_n(c, fore, "bone_proximal_force"), offset_m=[0.0, 0.0, 0.0],
+        forces.append(PointForce("forearm", _to_n(c, fore, "bone_proximal_force_{}_n"), offset_m=[0.0, 0.0, 0.0],
                                  label="forearm tissue, elbow"))
     couples = []
     if racket is not None:
-        forces.append(PointForce("hand", _to_n(d, racket, "hand_reaction_force") * 1.0,
+        forces.append(PointForce("hand", _to_n(d, racket, "hand_reaction_force_{}_n"),
                                  offset_m=setup.chain.com_offset("hand"), label="grip"))
         moment = np.einsum("kij,kj->ki", d.rotation,
                            racket[[f"hand_reaction_moment_{a}_nm" for a in "xyz"]].to_numpy())
@@ -419,7 +447,7 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
         "trial": setup.trial.number, "reconstructed": setup.trial.reconstructed, "racket": setup.racket.name,
         "point": f"{setup.point[0]},{setup.point[1]}",
         "mfet_nm": _signed_peak(series["elbow_torque_flexion_nm"].to_numpy()),
-        "mpst_nm": _signed_peak(series["elbow_torque_rotation_nm"].to_numpy()),
+        "mpst_nm": _signed_peak(series["elbow_torque_supination_nm"].to_numpy()),
         "mijf_n": float(series["elbow_force_n"].max()),
         "mwmf_n": _signed_peak(series["forearm_wobbling_proximal_spring_n"].to_numpy()),
         "peak_wrist_force_n": float(series["wrist_force_n"].max()),

@@ -1,0 +1,161 @@
+"""The full backhand (issue: the whole angle-driven model): checks that could fail."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from backhand.motion.chain import chain_state_from_motion
+from backhand.motion.csvfile import write_csv
+from backhand.motion.trials import load_trial
+from backhand.studies import simulate as sim
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+@pytest.fixture(scope="module")
+def trial36():
+    return load_trial(36)
+
+
+@pytest.fixture(scope="module")
+def baseline(trial36):
+    return sim.simulate_trial(trial36)
+
+
+def _still_trial(tmp_path, trial):
+    """Trial 36's pose at impact, held still: every angle constant."""
+    values, _, _ = trial.motion.evaluate(np.array([0.0]))
+    times = np.linspace(-0.1, 0.1, 101)
+    path = tmp_path / "still.csv"
+    write_csv(path, times, np.repeat(values, times.size, axis=0), {"trial": "still"})
+    still = load_trial(36, with_motion=False)
+    return dataclasses.replace(still, motion_path=path, _with_motion=True)
+
+
+def test_motionless_arm_without_ball_or_gravity_leaves_the_racket_at_rest(tmp_path, trial36):
+    result = sim.simulate_trial(_still_trial(tmp_path, trial36), end_ms=20.0,
+                                overrides={"options.ball": False, "options.gravity": False})
+    series = result.series
+    for column in ("handle_point_1_m", "handle_point_2_m", "handle_point_3_m", "frame_bend_out_of_plane_rad"):
+        assert np.ptp(series[column]) < 1e-9, column
+    assert series["elbow_force_n"].max() < 1e-6
+    assert np.abs(series["elbow_torque_flexion_nm"]).max() < 1e-6
+
+
+def test_statically_held_racket_gives_the_statics_by_hand(tmp_path, trial36):
+    """At impact, before any spring has moved, the racket's weight is carried by the grip and the
+    soft tissue hangs free (its springs start unstretched): the elbow torque is the moment of the
+    weights of forearm bone, hand and racket about the elbow."""
+    setup = sim.prepare(_still_trial(tmp_path, trial36), end_ms=1.0, overrides={"options.ball": False})
+    result = sim.simulate(setup)
+    chain = chain_state_from_motion(setup.trial.motion, np.array([0.0]), setup.chain)
+    elbow = chain.points["elbow"].position[0]
+    moment = np.zeros(3)
+    for body in ("forearm", "hand"):
+        com = chain.points[f"{body}_com"].position[0]
+        moment += np.cross(com - elbow, setup.chain.mass(body) * GRAVITY)
+    hand = chain.bodies["hand"]
+    r = setup.racket
+    handle, _ = sim.racket_initial_pose(setup)
+    axis = sim._grip_rotation(setup.trial)[:, 2]
+    butt = handle - r["frame.handle_point_from_butt_m"] * axis
+    parts = [(r["frame.handle_mass_kg"], butt + r["frame.handle_com_from_butt_m"] * axis),
+             (r["frame.head_mass_kg"], butt + (r["frame.pin_from_butt_m"] + r["frame.head_com_from_pin_m"]) * axis)]
+    from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, layout
+
+    pos = layout({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY})
+    grip_axes = sim._grip_rotation(setup.trial)
+    pin = r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"]
+    for particle in LISTING_PARTICLE.values():
+        lateral, along = pos[particle]
+        parts.append((r["stringbed.node_mass_kg"], handle + grip_axes @ np.array([lateral, 0.0, pin + along])))
+    hand_com = chain.points["hand_com"].position[0]
+    for mass, local in parts:
+        moment += np.cross(hand_com + hand.rotation[0] @ local - elbow, mass * GRAVITY)
+    forearm = chain.bodies["forearm"].rotation[0]
+    expected = forearm.T @ moment  # the moment the upper arm must apply, forearm axes
+    row = result.series.iloc[0]
+    got = np.array([row["elbow_torque_supination_nm"], row["elbow_torque_adduction_nm"],
+                    row["elbow_torque_flexion_nm"]])
+    assert np.allclose(-got, expected, atol=1e-6) or np.allclose(got, expected, atol=1e-6)
+    assert np.linalg.norm(expected) > 1.0
+
+
+def test_kane_loads_equal_newton_euler_loads(trial36, baseline):
+    check = sim.simulate_trial(trial36, overrides={"options.joint_load_method": "newton-euler"})
+    for column in ("elbow_force_n", "elbow_torque_flexion_nm", "elbow_torque_supination_nm", "wrist_force_n",
+                   "shoulder_torque_flexion_nm", "wrist_torque_flexion_nm"):
+        a, b = baseline.series[column].to_numpy(), check.series[column].to_numpy()
+        assert np.allclose(a, b, rtol=1e-8, atol=1e-8 * np.abs(a).max()), column
+
+
+def test_peak_loads_converge_as_tolerances_tighten(trial36, baseline):
+    tight = sim.simulate_trial(trial36, rtol=1e-8, atol=1e-9)
+    for key in ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "ball_speed_out_m_s"):
+        assert tight.summary[key] == pytest.approx(baseline.summary[key], rel=5e-3), key
+
+
+def test_without_a_racket_the_wrist_carries_only_the_hand(trial36, baseline):
+    bare = sim.simulate_trial(trial36, overrides={"options.racket": False})
+    chain = chain_state_from_motion(trial36.motion, bare.series["time_s"].to_numpy())
+    hand_mass = sim.ChainParameters().mass("hand")
+    expected = hand_mass * np.linalg.norm(chain.points["hand_com"].acceleration - GRAVITY, axis=1)
+    assert np.allclose(bare.series["wrist_force_n"], expected, rtol=1e-9)
+    early = bare.series["time_s"] < 0.015
+    assert (baseline.series["elbow_force_n"][early] > bare.series["elbow_force_n"][early]).mean() > 0.8
+
+
+def test_ball_and_loads_are_physically_sensible(baseline):
+    s = baseline.summary
+    assert 2.0 < s["contact_time_ms"] < 8.0
+    assert 10.0 < s["ball_speed_out_m_s"] < 60.0
+    assert 50.0 < s["mijf_n"] < 2000.0
+    assert s["peak_grip_hypothenar_n"] > 0 and s["peak_grip_thenar_n"] > 0
+    assert s["reconstructed"] is True
+
+
+def test_off_centre_impact_raises_the_pronation_supination_torque(trial36, baseline):
+    side = sim.simulate_trial(trial36, point=(0, 1))
+    assert abs(side.summary["mpst_nm"]) > abs(baseline.summary["mpst_nm"])
+
+
+def test_higher_string_tension_shortens_contact(trial36):
+    low = sim.simulate_trial(trial36, overrides={"racket.stringbed.initial_tension_n": 735.8})
+    high = sim.simulate_trial(trial36, overrides={"racket.stringbed.initial_tension_n": 967.7})
+    assert high.summary["contact_time_ms"] < low.summary["contact_time_ms"]
+    assert high.summary["peak_ball_force_n"] > low.summary["peak_ball_force_n"]
+
+
+def test_stiffer_frame_loses_less_energy_to_vibration(trial36, baseline):
+    stiff = sim.simulate_trial(trial36, overrides={"racket.frame.out_of_plane_stiffness_nm_rad": 2150.0})
+    assert stiff.summary["ball_speed_out_m_s"] > baseline.summary["ball_speed_out_m_s"]
+    assert np.abs(stiff.series["frame_bend_out_of_plane_rad"]).max() < np.abs(
+        baseline.series["frame_bend_out_of_plane_rad"]).max()
+
+
+def test_bad_overrides_are_refused(trial36):
+    from backhand.errors import InputError
+
+    with pytest.raises(InputError, match="initial_tension_n"):
+        sim.prepare(trial36, overrides={"racket.stringbed.initial_tension_n": -1.0})
+    with pytest.raises(InputError, match="not a parameter"):
+        sim.prepare(trial36, overrides={"grip.colour": 1.0})
+    with pytest.raises(InputError, match="trial"):
+        sim.prepare(99)
+
+
+def test_fast_path_agrees_with_the_reference_path(trial36):
+    from backhand.mechanics.model import derive_equations
+    from backhand.mechanics.reference import ReferenceModel
+    from backhand.studies.backhand_model import FACTORIES
+
+    setup = sim.prepare(trial36)
+    chain = chain_state_from_motion(trial36.motion, sim._grid(0.002), setup.chain)
+    problem = sim.racket_problem(setup, chain)
+    m = problem.model
+    p = m.parameter_vector(problem.values)
+    fast = m.run(p, problem.y0, 0.002, problem.plan, rtol=1e-10, atol=1e-12)
+    reference = ReferenceModel(derive_equations("backhand-racket", FACTORIES["backhand-racket"]))
+    slow = reference.run(p, problem.y0, 0.002, problem.plan, rtol=1e-10, atol=1e-12, max_step=2e-5)
+    assert np.allclose(fast.y, slow.y[:, -1], rtol=1e-5, atol=1e-8)
