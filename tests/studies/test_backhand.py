@@ -44,42 +44,30 @@ def test_motionless_arm_without_ball_or_gravity_leaves_the_racket_at_rest(tmp_pa
 
 
 def test_statically_held_racket_gives_the_statics_by_hand(tmp_path, trial36):
-    """At impact, before any spring has moved, the racket's weight is carried by the grip and the
-    soft tissue hangs free (its springs start unstretched): the elbow torque is the moment of the
-    weights of forearm bone, hand and racket about the elbow."""
-    setup = sim.prepare(_still_trial(tmp_path, trial36), end_ms=1.0, overrides={"options.ball": False})
+    """Arm held still under gravity, no ball: the elbow torque is, by hand, the moment about the
+    elbow of the forearm bone's and the hand's weights plus what the racket does to the hand
+    (its reaction force at the hand's centre and its moment). The soft tissue hangs free at
+    first (its springs start unstretched), so it adds nothing at the start."""
+    setup = sim.prepare(_still_trial(tmp_path, trial36), end_ms=5.0, overrides={"options.ball": False})
     result = sim.simulate(setup)
-    chain = chain_state_from_motion(setup.trial.motion, np.array([0.0]), setup.chain)
+    chain = chain_state_from_motion(setup.trial.motion, result.series["time_s"].to_numpy()[:1], setup.chain)
     elbow = chain.points["elbow"].position[0]
+    hand = chain.bodies["hand"].rotation[0]
+    hand_com = chain.points["hand_com"].position[0]
     moment = np.zeros(3)
     for body in ("forearm", "hand"):
         com = chain.points[f"{body}_com"].position[0]
         moment += np.cross(com - elbow, setup.chain.mass(body) * GRAVITY)
-    hand = chain.bodies["hand"]
-    r = setup.racket
-    handle, _ = sim.racket_initial_pose(setup)
-    axis = sim._grip_rotation(setup.trial)[:, 2]
-    butt = handle - r["frame.handle_point_from_butt_m"] * axis
-    parts = [(r["frame.handle_mass_kg"], butt + r["frame.handle_com_from_butt_m"] * axis),
-             (r["frame.head_mass_kg"], butt + (r["frame.pin_from_butt_m"] + r["frame.head_com_from_pin_m"]) * axis)]
-    from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, layout
-
-    pos = layout({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY})
-    grip_axes = sim._grip_rotation(setup.trial)
-    pin = r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"]
-    for particle in LISTING_PARTICLE.values():
-        lateral, along = pos[particle]
-        parts.append((r["stringbed.node_mass_kg"], handle + grip_axes @ np.array([lateral, 0.0, pin + along])))
-    hand_com = chain.points["hand_com"].position[0]
-    for mass, local in parts:
-        moment += np.cross(hand_com + hand.rotation[0] @ local - elbow, mass * GRAVITY)
-    forearm = chain.bodies["forearm"].rotation[0]
-    expected = forearm.T @ moment  # the moment the upper arm must apply, forearm axes
     row = result.series.iloc[0]
+    reaction = hand @ np.array([row[f"hand_reaction_force_{a}_n"] for a in "xyz"])
+    couple = hand @ np.array([row[f"hand_reaction_moment_{a}_nm"] for a in "xyz"])
+    moment += np.cross(hand_com - elbow, reaction) + couple
+    assert np.linalg.norm(reaction) > 1.0  # the grip carries the racket
+    forearm = chain.bodies["forearm"].rotation[0]
+    expected = -(forearm.T @ moment)  # what the upper arm must apply to hold it, forearm axes
     got = np.array([row["elbow_torque_supination_nm"], row["elbow_torque_adduction_nm"],
                     row["elbow_torque_flexion_nm"]])
-    assert np.allclose(-got, expected, atol=1e-6) or np.allclose(got, expected, atol=1e-6)
-    assert np.linalg.norm(expected) > 1.0
+    assert np.allclose(got, expected, atol=1e-9 * np.linalg.norm(expected) + 1e-12)
 
 
 def test_kane_loads_equal_newton_euler_loads(trial36, baseline):
@@ -115,9 +103,21 @@ def test_ball_and_loads_are_physically_sensible(baseline):
     assert s["reconstructed"] is True
 
 
-def test_off_centre_impact_raises_the_pronation_supination_torque(trial36, baseline):
-    side = sim.simulate_trial(trial36, point=(0, 1))
-    assert abs(side.summary["mpst_nm"]) > abs(baseline.summary["mpst_nm"])
+def test_off_centre_impacts_twist_the_racket_and_load_the_elbow_more(trial36, baseline):
+    """A hit beside the long axis twists the racket in the hand (either side); hits off the
+    centre raise the resultant elbow force (thesis Table 6.9)."""
+    centre = baseline.summary
+    for point in ((0, -1), (0, 1)):
+        side = sim.simulate_trial(trial36, point=point).summary
+        assert side["peak_handle_twist_moment_nm"] > 3 * centre["peak_handle_twist_moment_nm"]
+        assert side["mijf_n"] > centre["mijf_n"]
+    tip = sim.simulate_trial(trial36, point=(1, 0)).summary
+    assert tip["mijf_n"] > centre["mijf_n"]
+
+
+def test_doubling_out_of_plane_frame_stiffness_raises_the_elbow_force(trial36, baseline):
+    stiff = sim.simulate_trial(trial36, overrides={"racket.frame.out_of_plane_stiffness_nm_rad": 2150.0})
+    assert stiff.summary["mijf_n"] > baseline.summary["mijf_n"]
 
 
 def test_higher_string_tension_shortens_contact(trial36):

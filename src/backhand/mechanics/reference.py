@@ -46,7 +46,11 @@ class ReferenceModel:
         eq = self.equations
         args = [eq.q, eq.u, eq.parameter_symbols, eq.input_symbols]
         self._mass = sm.lambdify(args, eq.mass_matrix, "numpy", cse=True)
-        self._forcing = sm.lambdify(args, eq.expanded(eq.forcing), "numpy", cse=True)
+        # The load components first, then the forcing in terms of them (expanding them into the
+        # forcing would repeat each force law in every equation).
+        load_symbols = [symbol for symbol, _ in eq.intermediates]
+        self._loads = sm.lambdify(args, [e for _, e in eq.intermediates], "numpy", cse=True)
+        self._forcing = sm.lambdify(args + [load_symbols], eq.forcing, "numpy", cse=True)
         self._events = {name: sm.lambdify(args, e, "numpy", cse=True) for name, e in eq.events.items()}
         self._outputs = sm.lambdify(args + [eq.udot], [o.expr for o in eq.outputs.values()], "numpy", cse=True)
         self.n = len(eq.q)
@@ -55,7 +59,8 @@ class ReferenceModel:
         x = input_values(plan, self.equations.inputs, t)
         q, u = y[: self.n], y[self.n:]
         mass = np.asarray(self._mass(q, u, p, x), dtype=float)
-        force = np.asarray(self._forcing(q, u, p, x), dtype=float).ravel()
+        loads = self._loads(q, u, p, x)
+        force = np.asarray(self._forcing(q, u, p, x, loads), dtype=float).ravel()
         return np.concatenate([u, np.linalg.solve(mass, force)])
 
     def run(self, p, y0, t_end, plan: InputPlan, *, rtol=1e-7, atol=1e-8, events=(), max_step=1e-3,

@@ -174,7 +174,8 @@ class ChainState:
         try:
             return self.bodies[name]
         except KeyError:
-            raise InputError("body", f"unknown body {name!r}", f"choose one of {', '.join(self.bodies)}") from None
+            choices = ", ".join(self.bodies)
+            raise InputError("body", f"unknown body {name!r}", f"choose one of {choices}") from None
 
     def __len__(self) -> int:
         return len(self.time)

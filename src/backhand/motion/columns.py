@@ -27,17 +27,17 @@ SIGNALS: tuple[Signal, ...] = (
     Signal("thorax_x", "length", "FIXX", "thorax centre PO along N1"),
     Signal("thorax_y", "length", "FIXY", "thorax centre PO along N2"),
     Signal("thorax_z", "length", "FIXZ", "thorax centre PO along N3 (up)"),
-    Signal("thorax_yaw", "angle", "ANA3", "thorax frame INTNA: 1st body-321 rotation, about N3"),
-    Signal("thorax_pitch", "angle", "ANA2", "thorax frame INTNA: 2nd rotation, about the once-rotated axis 2"),
-    Signal("thorax_roll", "angle", "ANA1", "thorax frame INTNA: 3rd rotation, about INTNA1"),
+    Signal("thorax_yaw", "angle", "ANA3", "INTNA: 1st body-321 rotation, about N3"),
+    Signal("thorax_pitch", "angle", "ANA2", "INTNA: 2nd rotation, about the once-rotated axis 2"),
+    Signal("thorax_roll", "angle", "ANA1", "INTNA: 3rd rotation, about INTNA1"),
     Signal("shoulder_flexion", "angle", "AAB3", "upper arm B in thorax A: 1st rotation, about A3"),
     Signal("shoulder_horizontal_adduction", "angle", "AAB2", "2nd rotation, about the once-rotated axis 2"),
     Signal("shoulder_external_rotation", "angle", "AAB1", "3rd rotation, about the humeral long axis B1"),
     Signal("elbow_flexion", "angle", "ABC3", "forearm C in B: 1st rotation, about B3 (the lateral axis)"),
-    Signal("elbow_adduction", "angle", "ABC2", "2nd rotation, about the once-rotated axis 2 (carrying angle)"),
+    Signal("elbow_adduction", "angle", "ABC2", "2nd rotation, about the rotated axis 2 (carrying angle)"),
     Signal("forearm_supination", "angle", "ABC1", "3rd rotation, about the forearm long axis C1"),
     Signal("wrist_flexion", "angle", "ACD3", "hand D in C: 1st rotation, about C3 (the radial axis)"),
-    Signal("wrist_ulnar_deviation", "angle", "ACD2", "2nd rotation, about the once-rotated axis 2 (= D2, palmar)"),
+    Signal("wrist_ulnar_deviation", "angle", "ACD2", "2nd rotation, about the rotated axis 2 (= D2)"),
 )
 
 SIGNAL_NAMES: tuple[str, ...] = tuple(s.name for s in SIGNALS)

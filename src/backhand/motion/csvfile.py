@@ -49,8 +49,10 @@ def _find(columns: list[str], base: str, kind: str) -> tuple[str, float]:
     for c in columns:
         suffix = c[len(base) + 1:]
         if c.startswith(base + "_") and "_" not in suffix:
-            raise InputError(c, f"unit suffix '_{suffix}' is not accepted for a {kind} column", f"use {suffixes}")
-    raise InputError(f"{base}_{next(iter(accepted))}", "missing column", f"add a column {base} with unit {suffixes}")
+            raise InputError(c, f"unit suffix '_{suffix}' is not accepted for a {kind} column",
+                             f"use {suffixes}")
+    raise InputError(f"{base}_{next(iter(accepted))}", "missing column",
+                     f"add a column {base} with unit {suffixes}")
 
 
 def _header(lines: list[str]) -> tuple[dict[str, str], int]:
@@ -86,7 +88,8 @@ def read_table(text: str, source: str = "") -> MotionTable:
         if bad.size:
             row = int(bad[0])
             raw = frame[name].iloc[row]
-            what = "missing value" if raw is None or str(raw).strip().lower() in ("", "nan") else f"not a number: {raw!r}"
+            empty = raw is None or str(raw).strip().lower() in ("", "nan")
+            what = "missing value" if empty else f"not a number: {raw!r}"
             raise InputError(name, f"row {row + 1} of the table: {what}",
                              "fill or interpolate the gap before loading")
         data[:, j] = numbers * factor
@@ -94,7 +97,8 @@ def read_table(text: str, source: str = "") -> MotionTable:
     steps = np.diff(time)
     if np.any(steps <= 0):
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
-        raise InputError(found[0][0], f"time must increase strictly; row {row + 1} ({time[row]:g} s) does not",
+        raise InputError(found[0][0],
+                         f"time must increase strictly; row {row + 1} ({time[row]:g} s) does not",
                          "sort the rows and remove duplicate samples")
     return MotionTable(time, data[:, 1:], metadata, source)
 

@@ -76,7 +76,8 @@ class ExternalLoads:
                                  f"choose one of {', '.join(LOADED_BODIES)}")
         for i, f in enumerate(self.forces):
             if (f.offset_m is None) == (f.position_m is None):
-                raise InputError(f"external.forces[{f.label or i}]", "give exactly one of offset_m or position_m")
+                raise InputError(f"external.forces[{f.label or i}]",
+                                 "give exactly one of offset_m or position_m")
 
     def resolve(self, state: ChainState) -> dict[str, ResolvedLoads]:
         """Forces with their moment arms in N, per bone, at the state's samples."""

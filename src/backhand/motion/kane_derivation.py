@@ -56,8 +56,10 @@ def derive() -> tuple[list[sm.Expr], list[sm.Symbol]]:
     aux = me.dynamicsymbols("u11:17") + me.dynamicsymbols("u37:45")
     u11, u12, u13, u14, u15, u16, u37, u38, u39, u40, u41, u42, u43, u44 = aux
     p = {n: sm.Symbol(n.lower()) for n in PARAMETERS}
-    loads = {b: (sm.symbols(f"f{b.lower()}x:z"), sm.symbols(f"r{b.lower()}1:4"), sm.symbols(f"t{b.lower()}x:z"))
-             for b in BODY_CODES}
+    loads = {}
+    for b in BODY_CODES:
+        code = b.lower()
+        loads[b] = (sm.symbols(f"f{code}x:z"), sm.symbols(f"r{code}1:4"), sm.symbols(f"t{code}x:z"))
     unknown = {n: sm.Symbol(n.lower()) for n in UNKNOWNS}
 
     # Frames, as the listing's DIRCOS statements.

@@ -43,8 +43,10 @@ from backhand.motion.chain import ChainParameters, ChainState
 from backhand.motion.external import ExternalLoads
 
 COLUMNS: tuple[tuple[str, str], ...] = (
-    ("elbow_force_x_n", "FEX"), ("elbow_force_y_n", "FEY"), ("elbow_force_z_n", "FEZ"), ("elbow_force_n", "FE"),
-    ("wrist_force_x_n", "FWX"), ("wrist_force_y_n", "FWY"), ("wrist_force_z_n", "FWZ"), ("wrist_force_n", "FW"),
+    ("elbow_force_x_n", "FEX"), ("elbow_force_y_n", "FEY"), ("elbow_force_z_n", "FEZ"),
+    ("elbow_force_n", "FE"),
+    ("wrist_force_x_n", "FWX"), ("wrist_force_y_n", "FWY"), ("wrist_force_z_n", "FWZ"),
+    ("wrist_force_n", "FW"),
     ("shoulder_torque_external_rotation_nm", "TORB1"), ("shoulder_torque_horizontal_adduction_nm", "TORB2"),
     ("shoulder_torque_flexion_nm", "TORB3"),
     ("elbow_torque_supination_nm", "TORC1"), ("elbow_torque_adduction_nm", "TORC2"),
@@ -54,8 +56,8 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 METHODS = ("kane", "newton-euler")
 
 
-def joint_loads(state: ChainState, params: ChainParameters | None = None, external: ExternalLoads | None = None,
-                *, method: str = "kane") -> pd.DataFrame:
+def joint_loads(state: ChainState, params: ChainParameters | None = None,
+                external: ExternalLoads | None = None, *, method: str = "kane") -> pd.DataFrame:
     """Joint loads at the state's samples, one row per sample, indexed by ``time_s``.
 
     ``params`` supplies masses and inertias (default: the ones the state was computed with); its
@@ -74,7 +76,8 @@ def joint_loads(state: ChainState, params: ChainParameters | None = None, extern
         raw = _from_reactions(state, newton_euler.joint_reactions(state, params, loads))
     raw["FE"] = np.sqrt(raw["FEX"] ** 2 + raw["FEY"] ** 2 + raw["FEZ"] ** 2)
     raw["FW"] = np.sqrt(raw["FWX"] ** 2 + raw["FWY"] ** 2 + raw["FWZ"] ** 2)
-    frame = pd.DataFrame({name: raw[code] for name, code in COLUMNS}, index=pd.Index(state.time, name="time_s"))
+    index = pd.Index(state.time, name="time_s")
+    frame = pd.DataFrame({name: raw[code] for name, code in COLUMNS}, index=index)
     frame.attrs["method"] = method
     return frame
 

@@ -81,30 +81,34 @@ class Priors:
     thorax_side_bend: Prior = Prior(0.0, 10 * DEG, "assumed")
     elbow_flexion: Prior = Prior(15 * DEG, 10 * DEG, "arm nearly straight at impact (2.2.7)")
     elbow_adduction: Prior = Prior(-10 * DEG, 5 * DEG, "valgus carrying angle (2.2.6, Challis 1991)")
-    wrist_flexion: Prior = Prior(-23 * DEG, 10 * DEG, "experts: wrist extended 23 deg (Blackwell & Cole 1994)")
+    wrist_flexion: Prior = Prior(-23 * DEG, 10 * DEG, "experts: extended 23 deg (Blackwell & Cole 1994)")
     wrist_ulnar_deviation: Prior = Prior(0.0, 15 * DEG, "assumed near neutral")
     forearm_supination: Prior = Prior(-90 * DEG, 45 * DEG, "forearm near mid-pronation holding the handle, "
                                       "from full supination at zero; assumed")
     racket_elevation: Prior = Prior(0.0, 10 * DEG, "assumed near horizontal long axis")
     free_angle_sd: float = math.pi  # the shoulder angles: left to the constraints
     # Rates at impact.
-    thorax_velocity_y: Prior = Prior(0.5, 0.5, "forward movement of the body (2.2.7), assumed magnitude")
+    thorax_velocity_y: Prior = Prior(1.0, 0.5, "forward movement of the body (2.2.7), assumed magnitude")
     thorax_velocity_other: Prior = Prior(0.0, 0.2, "assumed")
-    thorax_yaw_rate: Prior = Prior(-3.0, 2.0, "trunk rotation towards the net (2.2.7), assumed magnitude")
+    thorax_yaw_rate: Prior = Prior(-4.0, 2.0, "trunk rotation towards the net (2.2.7), assumed magnitude")
     thorax_other_rate: Prior = Prior(0.0, 1.0, "assumed")
-    shoulder_flexion_rate_topspin: Prior = Prior(2.0, 3.0, "arm rising through a topspin drive, assumed")
-    shoulder_flexion_rate_slice: Prior = Prior(-4.0, 3.0, "shoulder extension: the slice 'chops' down (4.2.2)")
-    shoulder_horizontal_adduction_rate: Prior = Prior(-8.0, 5.0, "horizontal abduction drives the swing")
-    shoulder_external_rotation_rate: Prior = Prior(5.0, 5.0, "external rotation (Elliott & Christmass 1995)")
-    elbow_flexion_rate: Prior = Prior(0.0, 3.0, "small elbow motion near impact (Wang et al. 1998)")
+    shoulder_flexion_rate_topspin: Prior = Prior(4.0, 5.0, "arm rising through a topspin drive, assumed")
+    shoulder_flexion_rate_slice: Prior = Prior(-4.0, 5.0, "extension: the slice 'chops' down (4.2.2)")
+    shoulder_horizontal_adduction_rate: Prior = Prior(-3.0, 5.0, "horizontal abduction of the swing, assumed")
+    shoulder_external_rotation_rate: Prior = Prior(10.0, 10.0, "external rotation drives racket speed "
+                                                   "(Elliott & Christmass 1995), assumed size")
+    elbow_flexion_rate: Prior = Prior(-2.0, 4.0, "arm straightening through impact, small (Wang et al. "
+                                      "1998), assumed")
     elbow_adduction_rate: Prior = Prior(0.0, 0.5, "carrying angle nearly constant")
-    forearm_supination_rate: Prior = Prior(3.0, 5.0, "supination (Elliott & Christmass 1995)")
+    forearm_supination_rate: Prior = Prior(10.0, 10.0, "supination drives racket speed (Elliott & Christmass "
+                                           "1995), assumed size")
     wrist_flexion_rate: Prior = Prior(-5.0, 5.0, "wrist moving into extension at impact (Blackwell & Cole)")
-    wrist_ulnar_deviation_rate: Prior = Prior(5.0, 10.0, "wrist uncocking from radial towards ulnar "
+    wrist_ulnar_deviation_rate: Prior = Prior(8.0, 5.0, "wrist uncocking from radial towards ulnar "
                                               "deviation (Riek et al. 1999; Wang et al. 1998), assumed size")
-    # Shape of the histories.
-    peak_time_s: float = -0.010
-    profile_width_s: float = 0.080
+    # Shape of the histories: each joint's rates follow a bell peaking before impact, proximal joints
+    # earlier and broader than distal ones (the proximal-to-distal sequence of chapter 2).
+    profile_peak_s: tuple[float, float, float, float] = (-0.020, -0.010, -0.005, 0.0)
+    profile_width_s: tuple[float, float, float, float] = (0.100, 0.070, 0.045, 0.025)
     wrist_flexion_ramp_s: float = 0.030
 
 
@@ -169,12 +173,7 @@ def _values(x: np.ndarray) -> np.ndarray:
 
 
 # Start of the pose search: a solution for trial 36, so each trial converges in a few steps.
-_START = np.array([-2.1, 15.0, 1.7, -45.4, 10.3, -33.6, 9.9, 12.5, -147.9, -2.1, -16.7, 4.1]) * DEG
-
-
-def _rotation_error(r: np.ndarray) -> np.ndarray:
-    """Rotation vector of a rotation matrix close to identity."""
-    return 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+_START = np.array([-0.3, 15.3, 0.5, -45.1, 10.0, -127.5, 19.1, -9.2, -61.9, -14.1, -10.5, 4.2]) * DEG
 
 
 def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters):
@@ -187,7 +186,8 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
                    (3 + INDEX["elbow_flexion"] - 6, priors.elbow_flexion),
                    (3 + INDEX["wrist_ulnar_deviation"] - 6, priors.wrist_ulnar_deviation),
                    (3 + INDEX["wrist_flexion"] - 6, priors.wrist_flexion),
-                   (3 + INDEX["forearm_supination"] - 6, priors.forearm_supination), (11, priors.racket_elevation)]
+                   (3 + INDEX["forearm_supination"] - 6, priors.forearm_supination),
+                   (11, priors.racket_elevation)]
     free = [3 + INDEX[n] - 6 for n in ("shoulder_flexion", "shoulder_horizontal_adduction",
                                        "shoulder_external_rotation")]
     zeros = np.zeros((1, N_SIGNALS))
@@ -197,13 +197,14 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
         hand = state.bodies["hand"]
         racket = racket_rotation(x[11], targets.face_tilt_rad, targets.face_yaw_rad)
         # Constraints, weighted so that they hold to about a micrometre / microradian.
-        turn = _rotation_error(hand.rotation[0].T @ racket @ grip.T)
+        # The full matrix difference: a skew-part error would also vanish for a half turn.
+        turn = (hand.rotation[0] @ grip - racket).ravel()
         miss = hand.point(offset).position[0] - ball
         soft = [(x[i] - p.mean) / p.sd for i, p in pose_priors] + [x[i] / priors.free_angle_sd for i in free]
         return np.concatenate([1e4 * turn, 1e4 * miss, soft])
 
     result = least_squares(residuals, _START, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=5000)
-    constraint = np.abs(result.fun[:6]).max() / 1e4
+    constraint = np.abs(result.fun[:12]).max() / 1e4
     if constraint > 1e-6:
         raise InputError("trial", f"no arm pose reaches the impact point (misses by {constraint:.2g})",
                          "check the impact point and racket")
@@ -221,11 +222,13 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
         "thorax_x": priors.thorax_velocity_other, "thorax_y": priors.thorax_velocity_y,
         "thorax_z": priors.thorax_velocity_other, "thorax_yaw": priors.thorax_yaw_rate,
         "thorax_pitch": priors.thorax_other_rate, "thorax_roll": priors.thorax_other_rate,
-        "shoulder_flexion": flexion, "shoulder_horizontal_adduction": priors.shoulder_horizontal_adduction_rate,
+        "shoulder_flexion": flexion,
+        "shoulder_horizontal_adduction": priors.shoulder_horizontal_adduction_rate,
         "shoulder_external_rotation": priors.shoulder_external_rotation_rate,
         "elbow_adduction": priors.elbow_adduction_rate, "elbow_flexion": priors.elbow_flexion_rate,
         "forearm_supination": priors.forearm_supination_rate,
-        "wrist_ulnar_deviation": priors.wrist_ulnar_deviation_rate, "wrist_flexion": priors.wrist_flexion_rate,
+        "wrist_ulnar_deviation": priors.wrist_ulnar_deviation_rate,
+        "wrist_flexion": priors.wrist_flexion_rate,
     }
     for name, prior in table.items():
         mean[INDEX[name]], sd[INDEX[name]] = prior.mean, prior.sd
@@ -251,13 +254,17 @@ def _smoothstep(w):
     return w**3 * (10 - 15 * w + 6 * w**2)
 
 
+_JOINT_GROUPS = (slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 14))  # thorax, shoulder, elbow, wrist
+
+
 def histories(time_s, values0, rates0, targets: ImpactTargets, priors: Priors) -> np.ndarray:
-    """(n, 14) histories: angles ride the bell-shaped rate profile, the thorax translates steadily,
-    and after impact the wrist is pushed towards flexion."""
+    """(n, 14) histories: each joint's angles ride its bell-shaped rate profile, the thorax
+    translates steadily, and after impact the wrist is pushed towards flexion."""
     t = np.asarray(time_s, dtype=float)
-    shape = _profile_integral(t, priors.peak_time_s, priors.profile_width_s)
-    out = values0[None, :] + rates0[None, :] * shape[:, None]
-    out[:, 0:3] = values0[None, 0:3] + rates0[None, 0:3] * t[:, None]
+    out = values0[None, :] + rates0[None, :] * t[:, None]
+    for group, peak, width in zip(_JOINT_GROUPS, priors.profile_peak_s, priors.profile_width_s, strict=True):
+        shape = _profile_integral(t, peak, width)
+        out[:, group] = values0[None, group] + rates0[None, group] * shape[:, None]
     out[:, INDEX["wrist_flexion"]] += targets.wrist_flexion_after_impact_rad * _smoothstep(
         t / priors.wrist_flexion_ramp_s)
     return out
@@ -276,7 +283,7 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
     values0, racket, offset, fit = impact_pose(targets, priors, params)
     rates0 = impact_rates(values0, targets, priors, params, offset)
     values = histories(time_s, values0, rates0, targets, priors)
-    info = {"racket_elevation_rad": float(fit.x[11]), "pose_prior_cost": float(np.sum(fit.fun[6:] ** 2))}
+    info = {"racket_elevation_rad": float(fit.x[11]), "pose_prior_cost": float(np.sum(fit.fun[12:] ** 2))}
     return Reconstruction(np.asarray(time_s), values, values0, rates0, racket, offset, info)
 
 
@@ -291,7 +298,8 @@ def write_trial_motion(trial, folder: str | Path | None = None, priors: Priors |
     metadata = {
         "trial": str(trial.number),
         "reconstructed": "true",
-        "description": (f"RECONSTRUCTED joint-angle histories of trial {trial.number}, not measured data: built "
+        "description": (f"RECONSTRUCTED joint-angle histories of trial {trial.number}, not measured data: "
+                        "built "
                         f"by backhand.motion.reconstruct (builder version {BUILDER_VERSION}) from the impact "
                         "conditions of Tables 4.1, 4.8 and 6.3, the listing's grip frame and ball position, "
                         "and chapter 2's joint kinematics; see docs/trials.md"),
@@ -306,3 +314,8 @@ def write_all(folder: str | Path | None = None) -> list[Path]:
     from backhand.motion.trials import TRIAL_NUMBERS, load_trial
 
     return [write_trial_motion(load_trial(n, with_motion=False), folder) for n in TRIAL_NUMBERS]
+
+
+if __name__ == "__main__":  # python -m backhand.motion.reconstruct: rebuild the bundled motion files
+    for written in write_all():
+        print(written)

@@ -22,6 +22,7 @@ evaluating 14 angles, rates and accelerations costs three polynomial evaluations
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -54,7 +55,12 @@ def fit_quintic(t, y, noise_sd: float | None = None) -> tuple[UnivariateSpline, 
     if not math.isfinite(sigma) or sigma < 0:
         raise InputError("noise_sd", f"must be a non-negative number, got {noise_sd!r}")
     s = len(y) * sigma**2
-    return UnivariateSpline(t, y, k=DEGREE, s=s), sigma, s
+    with warnings.catch_warnings():
+        # FITPACK warns when even the smoothest quintic fits closer than s (e.g. a straight line):
+        # the closer fit it returns is the right answer, so the warning is noise.
+        warnings.simplefilter("ignore", UserWarning)
+        spline = UnivariateSpline(t, y, k=DEGREE, s=s)
+    return spline, sigma, s
 
 
 def _merge(splines, t0: float, t1: float) -> PPoly:
@@ -85,7 +91,8 @@ class JointAngleHistory:
         if isinstance(noise_sd, Mapping):
             unknown = sorted(set(noise_sd) - set(SIGNAL_NAMES))
             if unknown:
-                raise InputError(f"noise_sd.{unknown[0]}", "not a signal name", "see backhand.motion.SIGNAL_NAMES")
+                raise InputError(f"noise_sd.{unknown[0]}", "not a signal name",
+                                 "see backhand.motion.SIGNAL_NAMES")
         self.time_s = time_s
         self.samples = values
         self.metadata = dict(metadata or {})

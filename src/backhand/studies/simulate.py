@@ -424,7 +424,7 @@ def simulate(setup: Setup) -> BackhandResult:
                 series[f"{segment}_{column}"] = frame[column].to_numpy()
     if racket is not None:
         for column in racket.columns:
-            if column != "time_s" and not column.startswith("hand_reaction"):
+            if column != "time_s":
                 series[column] = racket[column].to_numpy()
     summary = loading_summary(setup, series, racket_out)
     parameters = {"trial": setup.trial.number, "reconstructed": setup.trial.reconstructed,
@@ -440,6 +440,13 @@ def simulate(setup: Setup) -> BackhandResult:
 def _signed_peak(values: np.ndarray) -> float:
     """The sample of largest magnitude, with its sign (the thesis reports MFET as -75.2 N m)."""
     return float(values[int(np.argmax(np.abs(values)))])
+
+
+def _peak_twist(setup: Setup, series: pd.DataFrame) -> float:
+    """Largest moment of the racket on the hand about the handle's axis (the grip cylinder's)."""
+    axis = _grip_rotation(setup.trial)[:, 2]
+    moment = series[[f"hand_reaction_moment_{a}_nm" for a in "xyz"]].to_numpy()
+    return float(np.abs(moment @ axis).max())
 
 
 def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dict[str, Any]:
@@ -462,6 +469,7 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
             "peak_grip_thenar_n": float(series["grip_thenar_force_n"].max()),
             "peak_ball_force_n": float(series[f"ball_force_{setup.point[0]}_{setup.point[1]}_n"].max()),
             "inbound_normal_speed_m_s": racket_out["inbound_normal_speed_m_s"],
+            "peak_handle_twist_moment_nm": _peak_twist(setup, series),
         })
     else:
         summary.update({"contact_time_ms": math.nan, "ball_speed_out_m_s": math.nan,

@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+
+from backhand import InputError
+from backhand.motion import TRIAL_NUMBERS, load_trial
+from backhand.motion.chain import ChainParameters
+from backhand.motion.reconstruct import _impact_point_offset, write_trial_motion
+from backhand.motion.trials import face_angles_from_table, trial_targets
+
+# Table 4.8 of the thesis: racket and groundstroke per trial.
+TABLE_4_8 = {1: ("lm-prestige-57", "topspin"), 8: ("lm8-57", "topspin"), 24: ("lm8-57", "topspin"),
+             31: ("lm-prestige-70", "topspin"), 36: ("lm8-75", "topspin"), 56: ("lm8-75", "slice")}
+
+
+@pytest.mark.parametrize("number", TRIAL_NUMBERS)
+def test_trial_files_hold_the_tables_and_say_reconstructed(number):
+    trial = load_trial(number, with_motion=False)
+    assert trial.reconstructed is True
+    assert "RECONSTRUCTED" in trial.description
+    assert (trial.racket, trial.groundstroke) == TABLE_4_8[number]
+    np.testing.assert_allclose(trial.racket_velocity_m_s,
+                               trial.relative_velocity_m_s + trial.ball_inbound_velocity_m_s, atol=1e-9)
+    expected = face_angles_from_table(trial.racket_angles_deg)
+    assert (trial.face_tilt_deg, trial.face_yaw_deg) == pytest.approx(expected)
+    for path, source in trial.sources.items():
+        assert source, f"{path} has no source"
+
+
+def test_trial_values_spot_checks():
+    t1, t36 = load_trial(1, with_motion=False), load_trial("trial-36", with_motion=False)
+    assert t1.grip.hypothenar_damping_ns_m2 == 716500  # Table 4.7
+    assert t1.grip.handle_torsion_stiffness_nm_rad == 70.0
+    assert t36.grip.thenar_preload_n == 10.0
+    # The listing's ball velocity (U35 = -9.0, U36 = -1.35) is trial 36's (Table 4.1).
+    np.testing.assert_allclose(t36.ball_inbound_velocity_m_s, [0.0, -9.0, -1.35])
+    assert load_trial(8, with_motion=False).impact_point != "0,0"
+
+
+def test_unknown_trial_names_the_valid_ones():
+    with pytest.raises(InputError) as err:
+        load_trial(7)
+    assert err.value.field == "trial"
+    assert "1, 8, 24, 31, 36, 56" in err.value.fix
+
+
+@pytest.mark.parametrize("number", TRIAL_NUMBERS)
+def test_motion_meets_the_impact_conditions(number):
+    trial = load_trial(number)
+    state = trial.chain_state([-0.05, 0.0, 0.05])
+    offset = _impact_point_offset(trial_targets(trial), ChainParameters())
+    point = state.point("hand", offset)
+    np.testing.assert_allclose(point.position[1], trial.ball_position_m, atol=1e-6)
+    np.testing.assert_allclose(point.velocity[1], trial.racket_velocity_m_s, atol=2e-3)
+    np.testing.assert_allclose(state.points["thorax_centre"].position[1], 0.0, atol=1e-9)
+    speed = np.linalg.norm(point.velocity, axis=1)
+    assert speed[1] > speed[0] and speed[1] > speed[2]  # fastest at impact, slowing after
+    # Elbow nearly straight at impact (chapter 2): flexion within 10..30 deg.
+    values, _, _ = trial.motion.evaluate([0.0])
+    assert 10 < np.degrees(values[0, 9]) < 30
+
+
+def test_builder_reproduces_the_bundled_file(tmp_path):
+    trial = load_trial(36, with_motion=False)
+    rebuilt = write_trial_motion(trial, tmp_path)
+    assert rebuilt.read_text() == trial.motion_path.read_text()
