@@ -121,11 +121,5 @@ def test_bad_requests_are_refused():
         joint_loads(state, external=ExternalLoads([PointForce("hand", np.zeros((5, 3)), offset_m=[0, 0, 0])]))
 
 
-def test_generated_module_cache_detects_corruption(tmp_path):
-    path = tmp_path / "module.py"
-    kane._write(path, "x = 1\n")
-    assert kane._intact(path)
-    path.write_text(path.read_text().replace("x = 1", "x = 2"))
-    assert not kane._intact(path)
-    assert not kane._intact(tmp_path / "absent.py")
-    assert len(kane.cache_key()) == 16
+def test_kane_cache_key_is_stable():
+    assert kane.cache_key() == kane.cache_key() and len(kane.cache_key()) == 16

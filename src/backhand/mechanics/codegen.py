@@ -195,8 +195,12 @@ def is_intact(path: Path) -> bool:
     return bool(sep) and tail.strip() == _checksum(head)
 
 
+def module_name(path: Path) -> str:
+    return f"backhand_generated_{path.stem.replace('-', '_')}"
+
+
 def import_module(path: Path):
-    name = f"backhand_generated_{path.stem.replace('-', '_')}"
+    name = module_name(path)
     if name in sys.modules:
         return sys.modules[name]
     spec = importlib.util.spec_from_file_location(name, path)

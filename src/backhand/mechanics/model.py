@@ -9,6 +9,7 @@ states. Parameters are run-time values: changing them never recompiles.
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -163,6 +164,7 @@ def compile_assembly(key: str, factory: Callable[[], Assembly]) -> Model:
         equations = derive_equations(key, factory, rebuild=True)
         codegen.write_module(path, codegen.generate_source(equations))
         log.info("derived %s in %.1f s", key, time.perf_counter() - started)
+        sys.modules.pop(codegen.module_name(path), None)  # never reuse a stale import
         module = codegen.import_module(path)
     model = Model(key, module, tuple(module.COORDINATES), tuple(module.PARAMETERS), tuple(module.INPUTS),
                   tuple(module.OUTPUTS), tuple(module.OUTPUT_UNITS), tuple(module.EVENTS))

@@ -11,21 +11,18 @@ treated as corrupt and rebuilt.
 from __future__ import annotations
 
 import hashlib
-import importlib.util
-import os
 import sys
-import tempfile
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 import backhand
+from backhand.mechanics import codegen
 from backhand.motion import kane_derivation
 from backhand.motion.chain import LOADED_BODIES, ChainParameters, ChainState
 from backhand.motion.external import ResolvedLoads
 
-_CHECKSUM = "# checksum: "
 _PARAMETER_FIELDS = {
     "MB": "upper_arm_mass_kg", "MC": "forearm_mass_kg", "MD": "hand_mass_kg",
     "IB1": "upper_arm_inertia_1_kg_m2", "IB2": "upper_arm_inertia_2_kg_m2",
@@ -36,26 +33,6 @@ _PARAMETER_FIELDS = {
     "L6": "elbow_to_forearm_com_m", "L7": "forearm_length_m", "L9": "wrist_to_hand_com_m",
     "L35": "hand_com_offset_m", "G": "gravity_m_s2",
 }
-
-
-def cache_dir() -> Path:
-    """$BACKHAND_CACHE_DIR, else the platform's user cache folder, else ~/.cache/backhand."""
-    root = os.environ.get("BACKHAND_CACHE_DIR")
-    if not root:
-        try:
-            import platformdirs
-
-            root = platformdirs.user_cache_dir("backhand")
-        except ImportError:
-            root = str(Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "backhand")
-    path = Path(root) / "motion"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        # A read-only home must not stop the model: fall back to a per-user temporary folder.
-        path = Path(tempfile.gettempdir()) / f"backhand-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
-        path.mkdir(parents=True, exist_ok=True)
-    return path
 
 
 def cache_key() -> str:
@@ -96,48 +73,24 @@ def generate_source() -> str:
     return "\n".join(lines) + "\n"
 
 
-def _checksum(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _write(path: Path, source: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(source + _CHECKSUM + _checksum(source) + "\n")
-    os.replace(tmp, path)  # atomic: another process never sees half a file
-
-
-def _intact(path: Path) -> bool:
-    try:
-        text = path.read_text()
-    except OSError:
-        return False
-    body, sep, tail = text.rpartition(_CHECKSUM)
-    return bool(sep) and tail.strip() == _checksum(body)
-
-
-def _import(path: Path):
-    name = f"backhand_kane_chain_{path.stem.replace('-', '_')}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    if list(module.ARGUMENTS) != list(kane_derivation.ARGUMENTS):
-        raise ImportError("argument list does not match")
-    sys.modules[name] = module
-    return module
-
-
 @lru_cache(maxsize=1)
 def compiled():
-    """The generated module, built on first use and cached on disk."""
-    path = cache_dir() / f"kane-chain-{cache_key()}.py"
-    if _intact(path):
+    """The generated module, built on first use and cached on disk beside the compiled models
+    (same folder, checksum and atomic write as :mod:`backhand.mechanics.codegen`)."""
+    path = codegen.cache_dir() / f"kane-chain-{cache_key()}.py"
+    if codegen.is_intact(path):
         try:
-            return _import(path)
+            return _checked(codegen.import_module(path))
         except Exception:  # corrupt or stale beyond the checksum's reach: rebuild
-            pass
-    _write(path, generate_source())
-    return _import(path)
+            sys.modules.pop(codegen.module_name(path), None)
+    codegen.write_module(path, generate_source())
+    return _checked(codegen.import_module(path))
+
+
+def _checked(module):
+    if list(module.ARGUMENTS) != list(kane_derivation.ARGUMENTS):
+        raise ImportError("argument list does not match")
+    return module
 
 
 def parameter_vector(params: ChainParameters) -> np.ndarray:

@@ -35,7 +35,8 @@ def plate_table() -> list[dict]:
     for speed, k, c in zip(ball["fit_data.speed_m_s"], ball["fit_data.stiffness_kn_m"], ball["fit_data.damping_ns_m"],
                            strict=True):
         result = rigs.plate(speed)
-        rows.append({"speed_m_s": speed, "table_5_9_k_kn_m": k, "fitted_k_kn_m": round(result["stiffness_n_m"] / 1e3, 2),
+        rows.append({"speed_m_s": speed, "table_5_9_k_kn_m": k,
+                     "fitted_k_kn_m": round(result["stiffness_n_m"] / 1e3, 2),
                      "table_5_9_c_ns_m": c, "fitted_c_ns_m": round(result["damping_ns_m"], 2),
                      "contact_time_ms": round(result["contact_time_ms"], 3), "cor": round(result["cor"], 3),
                      "peak_force_n": round(result["peak_force_n"], 0)})
@@ -117,6 +118,9 @@ def register(subparsers) -> None:
     ch5 = kinds.add_parser("chapter5", help="the chapter 5 component results in the thesis's table shapes")
     ch5.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     ch5.set_defaults(handler=_chapter5)
+    from backhand.studies.chapter6 import register_study
+
+    register_study(kinds)
 
 
 def _chapter5(args) -> int:

@@ -53,6 +53,7 @@ WOBBLING_DEFAULTS = {
     "forearm": {"mass_kg": 1.237, "inertia_1_kgm2": 0.0008, "inertia_2_kgm2": 0.008, "inertia_3_kgm2": 0.008,
                 "com_from_proximal_m": 0.118, "stiffness_n_m3": 3.0e7, "damping_ns_m": 120.0},
 }
+WOBBLING_KEYS = tuple(WOBBLING_DEFAULTS["forearm"])
 LISTING_WOBBLING_SPRINGS = {"upper_arm": (0.5e8, 35.0), "forearm": (3.0e8, 60.0)}
 
 OPTIONS = {  # path: (default, spec)
@@ -157,7 +158,7 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
         elif head == "grip" and rest in grip:
             grip[rest] = Spec("real" if rest.endswith("offset_2_m") or rest.endswith("offset_3_m") else
                               "nonnegative").check(path, value)
-        elif head == "wobbling" and rest.partition(".")[0] in wobbling and rest.partition(".")[2] in wobbling["forearm"]:
+        elif head == "wobbling" and rest.partition(".")[0] in wobbling and rest.partition(".")[2] in WOBBLING_KEYS:
             segment, _, name = rest.partition(".")
             wobbling[segment][name] = Spec("positive").check(path, value)
         else:
