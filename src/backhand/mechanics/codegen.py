@@ -138,7 +138,7 @@ def generate_source(eq: Equations) -> str:
         f"EVENTS = {json.dumps(list(eq.events))}",
         "",
         "",
-        "@njit(cache=True)",
+        "@njit(cache=True, fastmath=True)",  # reassociation and FMA in the big expressions
         "def model_rhs(t, y, p, x, dy):",
         *_unpack(eq, with_udot=False),
         *_body(subexprs, []),

@@ -136,9 +136,9 @@ class Model:
     def output_frame(self, times: np.ndarray, states: np.ndarray, p: np.ndarray, plan: InputPlan) -> pd.DataFrame:
         values = self.module.evaluate_outputs(np.asarray(times, float), np.ascontiguousarray(states), p,
                                               *plan.arrays(list(self.inputs)), len(self.outputs))
-        frame = pd.DataFrame(values, columns=list(self.outputs))
-        frame.insert(0, "time_s", times)
-        frame.attrs["units"] = {"time_s": "s", **dict(zip(self.outputs, self.output_units, strict=True))}
+        # Units are in the column names and in Model.output_units; no DataFrame.attrs, which
+        # pandas deep-copies on every operation.
+        frame = pd.DataFrame(np.column_stack([times, values]), columns=["time_s", *self.outputs])
         return frame
 
 

@@ -416,17 +416,13 @@ def simulate(setup: Setup) -> BackhandResult:
                         method=setup.options["options.joint_load_method"])
     timings["joint_loads_s"] = time.perf_counter() - started
 
-    series = pd.DataFrame({"time_s": samples})
-    for name in loads.columns:
-        series[name] = loads[name].to_numpy()
+    columns = {"time_s": samples}
+    columns.update({name: loads[name].to_numpy() for name in loads.columns})
     for segment, frame in (("upper_arm", upper), ("forearm", fore)):
-        for column in frame.columns:
-            if column.startswith("wobbling_"):
-                series[f"{segment}_{column}"] = frame[column].to_numpy()
+        columns.update({f"{segment}_{c}": frame[c].to_numpy() for c in frame.columns if c.startswith("wobbling_")})
     if racket is not None:
-        for column in racket.columns:
-            if column != "time_s":
-                series[column] = racket[column].to_numpy()
+        columns.update({c: racket[c].to_numpy() for c in racket.columns if c != "time_s"})
+    series = pd.DataFrame(columns)
     summary = loading_summary(setup, series, racket_out)
     parameters = {"trial": setup.trial.number, "reconstructed": setup.trial.reconstructed,
                   "racket": setup.racket.name, "point": list(setup.point), "end_ms": setup.end_s * 1e3,
