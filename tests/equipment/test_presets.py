@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from backhand.equipment.ball import load_ball
-from backhand.equipment.racket import RACKETS, load_racket, racket_parameters
+from backhand.equipment.racket import RACKET_SCHEMA, RACKETS, load_racket, racket_parameters
 from backhand.errors import InputError
 from backhand.presets import bundled_names
 
@@ -20,7 +20,7 @@ def test_the_four_rackets_are_bundled():
 @pytest.mark.parametrize("name", RACKETS)
 def test_every_value_has_a_source(name):
     racket = load_racket(name)
-    assert all(racket.sources[path] for path in racket.values if not path.startswith("stringbed.pretension"))
+    assert all(racket.sources[path] for path in RACKET_SCHEMA.specs)
 
 
 @pytest.mark.parametrize("name", RACKETS)
