@@ -3,7 +3,7 @@ racket, strings and ball together are conserved through the impact."""
 
 import numpy as np
 
-from backhand.equipment.ball import contact_coefficients, load_ball
+from backhand.equipment.ball import contact_coefficients, friction_parameters, load_ball
 from backhand.equipment.racket import friction_coefficient, load_racket, racket_parameters
 from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.experiments.assemblies import model
@@ -17,7 +17,7 @@ def _impact(couple_on_head: float):
     k, c = contact_coefficients(ball, 25.0)
     params = racket_parameters(racket) | {
         "ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
-        "ball.in_contact": 1.0, "ball.face": 1.0, "ball.friction_regularisation_m_s": 0.05,
+        "ball.in_contact": 1.0, "ball.face": 1.0, **friction_parameters(load_ball()),
         "ball.contact_couple_on_head": couple_on_head}
     for r, col in POINTS:
         params[f"ball.target.{r}_{col}"] = float((r, col) == point)

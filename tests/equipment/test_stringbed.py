@@ -4,7 +4,7 @@ path against the reference path."""
 import numpy as np
 import pytest
 
-from backhand.equipment.ball import load_ball
+from backhand.equipment.ball import friction_parameters, load_ball
 from backhand.equipment.racket import load_racket, racket_parameters
 from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, layout
 from backhand.experiments import rigs
@@ -73,7 +73,7 @@ def test_undamped_stringbed_conserves_energy():
     params = racket_parameters(racket) | {f"ball.target.{r}_{c}": 0.0 for r, c in POINTS}
     params |= {f"ball.friction_mu.{r}_{c}": 0.0 for r, c in POINTS}
     params |= {"ball.mass_kg": 0.059, "ball.contact_stiffness_n_m": 0.0, "ball.contact_damping_ns_m": 0.0,
-               "ball.in_contact": 0.0, "ball.face": 1.0, "ball.friction_regularisation_m_s": 0.05,
+               "ball.in_contact": 0.0, "ball.face": 1.0, **friction_parameters(load_ball()),
                "ball.contact_couple_on_head": 0.0}
     p = m.parameter_vector(params)
     y0 = m.state(q={"string_0_0": -0.01, "string_1_1": 0.004})
@@ -102,7 +102,7 @@ def test_fast_path_agrees_with_the_reference_path():
     params |= {f"ball.friction_mu.{r}_{c}": 0.3 for r, c in POINTS}
     params |= {"ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": 50000.0,
                "ball.contact_damping_ns_m": 25.0, "ball.in_contact": 1.0, "ball.face": 1.0,
-               "ball.friction_regularisation_m_s": 0.05, "ball.contact_couple_on_head": 0.0}
+               **friction_parameters(load_ball()), "ball.contact_couple_on_head": 0.0}
     p = m.parameter_vector(params)
     x, z = layout({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY})[LISTING_PARTICLE[point]]
     y0 = m.state(q={"ball.x": x, "ball.z": z}, u={"ball.y": -25.0, "ball.z": 8.0})

@@ -10,8 +10,10 @@ impact and the linear fits of Table 5.9 (the listing's 1549.1 |v| + 16522 N/m an
 0.5 ms in the text (5.5.1); the listing's length is the default. The ball leaves when
 ``k d + c d'`` falls to zero.
 
-Friction (Eq. 3.4): ``mu P`` against the sliding velocity in the plane of the surface,
-regularised as ``v / sqrt(|v|^2 + eps^2)`` so the right-hand side stays smooth near sticking.
+Friction (Eq. 3.4): ``mu P`` in the plane of the surface, either against the sliding velocity
+(the text) or, as the listing writes it, against the ball's in-plane offset from the struck
+particle (``friction_law = "listing"``; the default is the text, see docs/decisions.md); both are regularised
+(``v / sqrt(|v|^2 + eps^2)``) so the right-hand side stays smooth.
 """
 
 from __future__ import annotations
@@ -41,12 +43,26 @@ BALL_SCHEMA = Schema(
         "fit_data.stiffness_kn_m": Spec("vector", "kN/m", length=6),
         "fit_data.damping_ns_m": Spec("vector", "Ns/m", length=6),
     },
-    optional={"friction_regularisation_m_s": 0.05},
+    optional={"friction_regularisation_m_s": 0.05, "friction_offset_regularisation_m": 1e-4,
+              "friction_law": "text"},
 )
+
+
+FRICTION_LAWS = ("text", "listing")
+
+
+def friction_parameters(ball: Preset) -> dict[str, float]:
+    """Run-time parameters of the friction law."""
+    return {"ball.friction_regularisation_m_s": ball["friction_regularisation_m_s"],
+            "ball.friction_offset_regularisation_m": ball["friction_offset_regularisation_m"],
+            "ball.friction_law": float(FRICTION_LAWS.index(ball["friction_law"]))}
 
 
 def load_ball(name_or_path: str = "pro-penn-titanium") -> Preset:
     preset = load("balls", name_or_path, BALL_SCHEMA)
+    if preset["friction_law"] not in FRICTION_LAWS:
+        raise InputError("friction_law", f"unknown {preset['friction_law']!r}",
+                         f"choose one of {', '.join(FRICTION_LAWS)}")
     if preset["valid_speed_max_m_s"] <= preset["valid_speed_min_m_s"]:
         raise InputError("valid_speed_max_m_s", "must exceed valid_speed_min_m_s")
     return preset
@@ -115,10 +131,18 @@ def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.V
     force = weight * active * ramp * pressing
     total = force * normal
     if friction is not None:
+        # Two friction laws, blended by the parameter ball.friction_law (0 or 1):
+        # 0 (Eq. 3.4): against the sliding velocity in the plane of the strings;
+        # 1 (the listing, UNITVEC(P_P45_P50S)): against the ball's in-plane offset from the
+        #   particle, so friction pulls the ball back towards the point it struck.
         sliding = relative_velocity - relative_velocity.dot(normal) * normal
         eps = asm.param("ball.friction_regularisation_m_s")
-        speed = sm.sqrt(sliding.dot(sliding) + eps**2)
-        total = total - friction * force / speed * sliding
+        drift = offset - offset.dot(normal) * normal
+        delta = asm.param("ball.friction_offset_regularisation_m")
+        law = asm.param("ball.friction_law")
+        direction = ((1 - law) * sliding / sm.sqrt(sliding.dot(sliding) + eps**2)
+                     + law * drift / sm.sqrt(drift.dot(drift) + delta**2))
+        total = total - friction * force * direction
     # Conservative only without damping and after the ramp; energy tests use it so.
     asm.add_potential(weight * active * k * depth**2 / 2)
     asm.add_force(ball.point, total)

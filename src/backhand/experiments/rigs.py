@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from backhand.equipment.ball import contact_coefficients, load_ball, speed_in_fitted_range
+from backhand.equipment.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
 from backhand.equipment.racket import friction_coefficient, load_racket, racket_parameters
 from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.errors import InputError
@@ -31,8 +31,7 @@ def _check_speed(speed: float) -> float:
 def _ball_parameters(ball, normal_speed: float, ramp_s: float | None) -> tuple[dict, InputPlan]:
     k, c = contact_coefficients(ball, normal_speed)
     params = {"ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
-              "ball.in_contact": 1.0, "ball.friction_regularisation_m_s": ball["friction_regularisation_m_s"],
-              "ball.contact_couple_on_head": 0.0}
+              "ball.in_contact": 1.0, "ball.contact_couple_on_head": 0.0, **friction_parameters(ball)}
     plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, ramp_s or ball["force_ramp_s"])})
     return params, plan
 

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from backhand import __version__
-from backhand.equipment.ball import contact_coefficients, load_ball
+from backhand.equipment.ball import contact_coefficients, friction_parameters, load_ball
 from backhand.equipment.racket import RACKET_SCHEMA, friction_coefficient, load_racket, racket_parameters
 from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout, parse_point
 from backhand.errors import InputError
@@ -205,7 +205,7 @@ def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> d
     values["racket.frame.accelerometer_from_pin_m"] = ACCELEROMETER_FROM_PIN_M
     values.update({"ball.mass_kg": setup.ball["mass_kg"], "ball.contact_stiffness_n_m": k,
                    "ball.contact_damping_ns_m": c, "ball.in_contact": 1.0, "ball.face": face,
-                   "ball.friction_regularisation_m_s": setup.ball["friction_regularisation_m_s"],
+                   **friction_parameters(setup.ball),
                    "ball.contact_couple_on_head": float(setup.options["options.contact_couple_on_head"])})
     for r, col in POINTS:
         values[f"ball.target.{r}_{col}"] = float((r, col) == setup.point)
