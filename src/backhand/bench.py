@@ -44,7 +44,7 @@ def stringbed_speedup(repeats: int = 5) -> dict[str, float]:
     """The same clamped-racket impact through the compiled path and the reference path."""
     import numpy as np
 
-    from backhand.equipment.ball import contact_coefficients, load_ball
+    from backhand.equipment.ball import load_ball
     from backhand.experiments.assemblies import FACTORIES, model
     from backhand.experiments.rigs import _ball_parameters, _node_position, _racket_setup
     from backhand.mechanics.reference import ReferenceModel
@@ -54,7 +54,6 @@ def stringbed_speedup(repeats: int = 5) -> dict[str, float]:
     ball_params, plan = _ball_parameters(ball, 25.0, None)
     params.update(ball_params)
     plan.constants["gravity.z"] = -9.81
-    contact_coefficients(ball, 25.0)
     m = model("racket-clamped")
     p = m.parameter_vector(params)
     x, z = _node_position(racket, (0, 0))

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.equipment.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
+from backhand.equipment.frame import frame_parameters
 from backhand.equipment.racket import friction_coefficient, load_racket, racket_parameters
 from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.errors import InputError
@@ -187,18 +188,12 @@ def settled_static_load(racket_name: str, point: tuple[int, int], mass_kg: float
 
 # -- the suspended frame ---------------------------------------------------------------------------
 
-def _frame_params(racket) -> dict:
-    from backhand.equipment.frame import frame_parameters
-
-    return frame_parameters(racket)
-
-
 def frame_linear_modes(racket_name: str, overrides: dict | None = None) -> dict:
     """Frequencies and decay of the frame's bending modes from the linearised equations of the
     free two-part frame (numerical Jacobian of the compiled equations at rest)."""
     racket = load_racket(racket_name, overrides)
     m = model("frame-suspended")
-    values = _frame_params(racket) | {f"hammer.direction_{i}": 0.0 for i in (1, 2, 3)}
+    values = frame_parameters(racket) | {f"hammer.direction_{i}": 0.0 for i in (1, 2, 3)}
     p = m.parameter_vector(values)
     plan = InputPlan()
     y0 = m.state()
@@ -249,7 +244,7 @@ def hammer_test(racket_name: str, mode: str, *, overrides: dict | None = None, p
     racket = load_racket(racket_name, overrides)
     m = model("frame-suspended")
     direction = {"out_of_plane": (0.0, 1.0, 0.0), "in_plane": (1.0, 0.0, 0.0)}[mode]
-    values = _frame_params(racket) | {f"hammer.direction_{i}": d for i, d in zip((1, 2, 3), direction, strict=True)}
+    values = frame_parameters(racket) | {f"hammer.direction_{i}": d for i, d in zip((1, 2, 3), direction, strict=True)}
     p = m.parameter_vector(values)
     grid_dt = 1e-6
     t_grid = np.arange(0.0, duration_s + grid_dt, grid_dt)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -48,6 +47,3 @@ def _simulate(args) -> int:
     emit(summary, args.json, text)
     return 0
 
-
-def dump(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=2, default=str))
