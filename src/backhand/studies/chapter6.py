@@ -13,6 +13,7 @@ from backhand.studies.chapter5 import markdown
 from backhand.studies.simulate import simulate_trial
 
 MEASURES = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n")
+EARLY = ("mfet_first_15ms_nm", "mpst_first_15ms_nm", "mijf_first_15ms_n")
 
 # Table 6.1 (ball speed and contact time: performance, simulation) and Tables 6.4, 6.6-6.8.
 THESIS_TRIALS = {
@@ -56,7 +57,8 @@ def trials_table() -> list[dict]:
                      "contact_time_ms": round(s["contact_time_ms"], 2), "thesis_sim_contact": thesis["contact"][1],
                      "performance_contact": thesis["contact"][0],
                      **_round(s, MEASURES),
-                     **{f"thesis_{k}": v for k, v in zip(MEASURES, thesis["loads"], strict=True)}})
+                     **{f"thesis_{k}": v for k, v in zip(MEASURES, thesis["loads"], strict=True)},
+                     **_round(s, EARLY)})
     return rows
 
 

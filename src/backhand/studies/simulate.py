@@ -39,6 +39,7 @@ from backhand.presets import Spec
 from backhand.studies.backhand_model import model
 
 GRAVITY = 9.81
+IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 INPUT_DT = 2e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
 
 # Grip geometry of the listing (L10, L11, L12, L14, L9H0..L20T0) and the head accelerometer (L34).
@@ -456,6 +457,14 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
         "mwmf_n": _signed_peak(series["forearm_wobbling_proximal_spring_n"].to_numpy()),
         "peak_wrist_force_n": float(series["wrist_force_n"].max()),
     }
+    # The impact phase alone (the thesis's peaks come some 7 ms after impact, 6.2.5): later
+    # peaks belong to the follow-through of the (reconstructed) arm motion.
+    early = series["time_s"].to_numpy() <= IMPACT_WINDOW_S + 1e-12
+    summary.update({
+        "mfet_first_15ms_nm": _signed_peak(series["elbow_torque_flexion_nm"].to_numpy()[early]),
+        "mpst_first_15ms_nm": _signed_peak(series["elbow_torque_supination_nm"].to_numpy()[early]),
+        "mijf_first_15ms_n": float(series["elbow_force_n"].to_numpy()[early].max()),
+    })
     if racket_out:
         v = racket_out["ball_velocity_out"]
         summary.update({
