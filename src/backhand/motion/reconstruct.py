@@ -37,7 +37,7 @@ from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_
 from backhand.motion.columns import INDEX, N_SIGNALS
 from backhand.motion.csvfile import write_csv
 
-BUILDER_VERSION = "1"
+BUILDER_VERSION = "2"
 DEG = math.pi / 180.0
 
 # Listing (Appendix 1) INPUT block, trial 36: racket-in-hand orientation and ball at impact.
@@ -55,14 +55,20 @@ class RacketGeometry:
     source: str
 
 
-_LM8 = RacketGeometry(
-    -0.05 + 0.34 + 0.0 + 0.019 + 0.091 + 0.068, 0.068, 0.065,
-    "listing (LM 8 lengths): -L13 + L16 + L17 + L19 + L20 + L24; rows L24 = L25, columns L21")
-_PRESTIGE = RacketGeometry(
-    _LM8.handle_to_centre_m - 0.009, 0.068, 0.065,
-    "assumed: the LM 8 layout moved 9 mm towards the butt, the LM Prestige being 9 mm shorter "
-    "(0.686 m against 0.695 m, section 5.2.3); the document gives no LM Prestige stringbed layout")
-RACKET_GEOMETRY = {"lm8-57": _LM8, "lm8-75": _LM8, "lm-prestige-57": _PRESTIGE, "lm-prestige-70": _PRESTIGE}
+def racket_geometry(name: str) -> RacketGeometry:
+    """The stringbed layout of a racket preset, as the simulation places it (pin from Table 5.3,
+    the listing's string lengths from the pin; backhand.studies.simulate.racket_initial_pose)."""
+    from backhand.equipment.racket import load_racket
+
+    r = load_racket(name)
+    g = {k.removeprefix("stringbed.geometry."): v for k, v in r.values.items() if k.startswith("stringbed.geometry.")}
+    to_centre = (r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"] + g["throat_anchor_offset_m"]
+                 + g["throat_string_length_m"] + g["row1_to_row2_m"])
+    return RacketGeometry(to_centre, g["row1_to_row2_m"], g["main_spacing_m"],
+                          f"racket preset {name}: pin - handle point + L19 + L20 + L24; rows L24, columns L21")
+
+
+RACKET_GEOMETRY = {name: racket_geometry(name) for name in ("lm8-57", "lm8-75", "lm-prestige-57", "lm-prestige-70")}
 
 
 @dataclass(frozen=True)
