@@ -159,3 +159,16 @@ def test_fast_path_agrees_with_the_reference_path(trial36):
     reference = ReferenceModel(derive_equations("backhand-racket", FACTORIES["backhand-racket"]))
     slow = reference.run(p, problem.y0, 0.002, problem.plan, rtol=1e-10, atol=1e-12, max_step=2e-5)
     assert np.allclose(fast.y, slow.y[:, -1], rtol=1e-5, atol=1e-8)
+
+
+def test_the_subject_body_comes_from_the_players_measurements(trial36):
+    from backhand.player import subject_parameters
+
+    setup = sim.prepare(trial36, overrides={"options.body": "subject"})
+    subject = subject_parameters()
+    assert setup.chain.upper_arm_length_m == pytest.approx(subject["upper_arm"]["length_m"])
+    assert setup.chain.forearm_mass_kg == pytest.approx(subject["forearm"]["fixed_mass_kg"])
+    assert setup.wobbling["forearm"]["mass_kg"] == pytest.approx(subject["forearm"]["wobbling_mass_kg"])
+    assert setup.chain.upper_arm_length_m != sim.ChainParameters().upper_arm_length_m
+    result = sim.simulate(setup)
+    assert 2.0 < result.summary["contact_time_ms"] < 8.0

@@ -65,6 +65,7 @@ OPTIONS = {  # path: (default, spec)
     "options.contact_couple_on_head": (False, Spec("bool")),
     "options.wobbling_springs": ("table-4.3", Spec("choice", choices=("table-4.3", "listing"))),
     "options.joint_load_method": ("kane", Spec("choice", choices=("kane", "newton-euler"))),
+    "options.body": ("listing", Spec("choice", choices=("listing", "subject"))),
     "options.racket": (True, Spec("bool")),
     "options.ball": (True, Spec("bool")),
     "options.gravity": (True, Spec("bool")),
@@ -171,9 +172,47 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
     if options["options.wobbling_springs"] == "listing":
         for segment, (k, c) in LISTING_WOBBLING_SPRINGS.items():
             wobbling[segment].update(stiffness_n_m3=k, damping_ns_m=c)
-    chain = ChainParameters(gravity_m_s2=-GRAVITY if options["options.gravity"] else 0.0)
+    gravity = -GRAVITY if options["options.gravity"] else 0.0
+    if options["options.body"] == "subject":
+        chain, tissue = subject_body(gravity)
+        for segment, values in tissue.items():
+            wobbling[segment].update(values)
+    else:
+        chain = ChainParameters(gravity_m_s2=gravity)
     return Setup(trial, impact, racket_preset, load_ball(), chain, grip, wobbling, options,
                  end_ms * 1e-3, sample_ms * 1e-3, rtol, atol)
+
+
+def subject_body(gravity_m_s2: float) -> tuple[ChainParameters, dict[str, dict[str, float]]]:
+    """The bundled subject's segments (backhand.player: yeadon inertia, Table 4.2 lengths, bone
+    and soft tissue split by Eqs. 4.1-4.5) as chain parameters and wobbling masses. Inertia
+    axes: the listing's axis 1 is each segment's long axis. The reconstructed trials were built
+    on the listing's lengths, so with this body the ball starts a few millimetres from the
+    trial's ball position (it is always placed on the struck particle)."""
+    from backhand.player import subject_parameters
+
+    s = subject_parameters()
+    torso, arm, fore, hand = s["torso"], s["upper_arm"], s["forearm"], s["hand"]
+    longest_first = lambda i: (i[2], i[0], i[1])  # noqa: E731  (lateral, frontal, long) -> listing 1, 2, 3
+    ia, ib, ic = longest_first(torso["inertia_kgm2"]), longest_first(arm["fixed_inertia_kgm2"]), longest_first(
+        fore["fixed_inertia_kgm2"])
+    chain = ChainParameters(
+        thorax_mass_kg=torso["mass_kg"], upper_arm_mass_kg=arm["fixed_mass_kg"], forearm_mass_kg=fore["fixed_mass_kg"],
+        hand_mass_kg=hand["mass_kg"],
+        thorax_inertia_1_kg_m2=ia[0], thorax_inertia_2_kg_m2=ia[1], thorax_inertia_3_kg_m2=ia[2],
+        upper_arm_inertia_1_kg_m2=ib[0], upper_arm_inertia_2_kg_m2=ib[1], upper_arm_inertia_3_kg_m2=ib[2],
+        forearm_inertia_1_kg_m2=ic[0], forearm_inertia_2_kg_m2=ic[1], forearm_inertia_3_kg_m2=ic[2],
+        hand_inertia_1_kg_m2=hand["inertia_kgm2"][0], hand_inertia_2_kg_m2=hand["inertia_kgm2"][1],
+        hand_inertia_3_kg_m2=hand["inertia_kgm2"][2],
+        shoulder_to_upper_arm_com_m=arm["fixed_com_m"], upper_arm_length_m=arm["length_m"],
+        elbow_to_forearm_com_m=fore["fixed_com_m"], forearm_length_m=fore["length_m"],
+        wrist_to_hand_com_m=hand["com_m"], gravity_m_s2=gravity_m_s2)
+    tissue = {}
+    for name, segment in (("upper_arm", arm), ("forearm", fore)):
+        i1, i2, i3 = longest_first(segment["wobbling_inertia_kgm2"])
+        tissue[name] = {"mass_kg": segment["wobbling_mass_kg"], "com_from_proximal_m": segment["wobbling_com_m"],
+                        "inertia_1_kgm2": i1, "inertia_2_kgm2": i2, "inertia_3_kgm2": i3}
+    return chain, tissue
 
 
 def _gravity(setup: Setup) -> float:
