@@ -49,7 +49,7 @@ def stringbed_speedup(repeats: int = 5) -> dict[str, float]:
     from backhand.experiments.rigs import _ball_parameters, _node_position, _racket_setup
     from backhand.mechanics.reference import ReferenceModel
 
-    racket, params = _racket_setup("lm-prestige-57", None, (0, 0), "clamped")
+    racket, params = _racket_setup("lm-prestige-57", None, (0, 0))
     ball = load_ball()
     ball_params, plan = _ball_parameters(ball, 25.0, None)
     params.update(ball_params)

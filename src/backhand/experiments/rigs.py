@@ -73,7 +73,7 @@ def plate(speed: float, ball_name: str = "pro-penn-titanium", *, damping: bool =
     }
 
 
-def _racket_setup(racket_name: str, overrides: dict | None, point: tuple[int, int], hold: str):
+def _racket_setup(racket_name: str, overrides: dict | None, point: tuple[int, int]):
     racket = load_racket(racket_name, overrides)
     params = racket_parameters(racket)
     for r, c in POINTS:
@@ -103,7 +103,7 @@ def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, ang
     if plane not in ("longitudinal", "lateral"):
         raise InputError("--plane", f"unknown plane {plane!r}", "choose longitudinal or lateral")
     ball = load_ball(ball_name)
-    racket, params = _racket_setup(racket_name, overrides, point, hold)
+    racket, params = _racket_setup(racket_name, overrides, point)
     theta = math.radians(angle_deg)
     normal_speed = speed * math.cos(theta)
     ball_params, plan = _ball_parameters(ball, normal_speed, ramp_s)
@@ -163,7 +163,7 @@ def static_load(racket_name: str, point: tuple[int, int], mass_kg: float, *, ove
 
 
 def _static_setup(racket_name, point, mass_kg, overrides):
-    racket, params = _racket_setup(racket_name, overrides, point, "clamped")
+    racket, params = _racket_setup(racket_name, overrides, point)
     ball = load_ball()
     ball_params, plan = _ball_parameters(ball, 25.0, None)
     params.update(ball_params)

@@ -65,10 +65,6 @@ class Equations:
     fingerprint: str
     intermediates: list[tuple[sm.Symbol, sm.Expr]] = field(default_factory=list)  # load components
 
-    def expanded(self, expr):
-        """``expr`` with the load-component symbols replaced by their expressions."""
-        return expr.xreplace(dict(self.intermediates))
-
 
 @dataclass
 class Assembly:

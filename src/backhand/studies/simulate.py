@@ -40,7 +40,7 @@ from backhand.studies.backhand_model import model
 
 GRAVITY = 9.81
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
-INPUT_DT = 2e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
+INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
 
 # Grip geometry of the listing (L10, L11, L12, L14, L9H0..L20T0) and the head accelerometer (L34).
 LISTING_GRIP = {"radius_m": 0.025, "hypothenar_offset_2_m": 0.0, "hypothenar_offset_3_m": -0.03,
