@@ -172,3 +172,43 @@ def test_the_subject_body_comes_from_the_players_measurements(trial36):
     assert setup.chain.upper_arm_length_m != sim.ChainParameters().upper_arm_length_m
     result = sim.simulate(setup)
     assert 2.0 < result.summary["contact_time_ms"] < 8.0
+
+
+def test_racket_at_rest_in_the_lab_stays_there_while_the_hand_moves(trial36):
+    """The racket group is written on the moving hand. With the grip, ball and gravity taken
+    away, a racket at rest in the laboratory must stay there however the hand moves: any error
+    in the moving-base terms (hand angular velocity, acceleration, origin acceleration) would
+    push it off."""
+    from backhand.motion import rotations
+
+    setup = sim.prepare(trial36, end_ms=10.0, overrides={"options.ball": False, "options.gravity": False})
+    chain = chain_state_from_motion(trial36.motion, sim._grid(setup.end_s), setup.chain)
+    problem = sim.racket_problem(setup, chain)
+    m = problem.model
+    values = dict(problem.values)
+    for name in list(values):
+        if name.startswith("grip.") and ("stiffness" in name or "damping" in name or "preload" in name
+                                         or "initial" in name):
+            values[name] = 0.0
+    hand, com = chain.bodies["hand"], chain.points["hand_com"]
+    w_hand = hand.rotation[0].T @ hand.angular_velocity[0]
+    v_hand = hand.rotation[0].T @ com.velocity[0]
+    q = {c: problem.y0[m.coordinates.index(c)] for c in sim.HANDLE_COORDINATES}
+    a, b, c = q["racket.handle_angle_3"], q["racket.handle_angle_2"], q["racket.handle_angle_1"]
+    handle = np.array([q["racket.handle_x"], q["racket.handle_y"], q["racket.handle_z"]])
+    # Relative motion that cancels the hand's: E turns at -w_hand relative to the hand.
+    w_rel_child = rotations.matrix(a, b, c).T @ (-w_hand)
+    rates_map = np.array([[-np.sin(b), 0.0, 1.0], [np.cos(b) * np.sin(c), np.cos(c), 0.0],
+                          [np.cos(b) * np.cos(c), -np.sin(c), 0.0]])
+    rates = np.linalg.solve(rates_map, w_rel_child)
+    v_rel = -(v_hand + np.cross(w_hand, handle))
+    y0 = problem.y0.copy()
+    for name, value in zip(sim.HANDLE_COORDINATES, [*v_rel, *rates], strict=True):
+        y0[m.n + m.coordinates.index(name)] = value
+    p = m.parameter_vector(values)
+    run = m.run(p, y0, setup.end_s, problem.plan, rtol=1e-10, atol=1e-12, sample_dt=5e-4)
+    samples = chain_state_from_motion(trial36.motion, run.times, setup.chain)
+    local = run.states[:, [m.coordinates.index(c) for c in sim.HANDLE_COORDINATES[:3]]]
+    lab = samples.points["hand_com"].position + np.einsum("kij,kj->ki", samples.bodies["hand"].rotation, local)
+    assert np.ptp(np.linalg.norm(samples.points["hand_com"].position - lab, axis=1)) > 0.05  # the hand moved away
+    assert np.abs(lab - lab[0]).max() < 1e-6
