@@ -212,3 +212,25 @@ def test_racket_at_rest_in_the_lab_stays_there_while_the_hand_moves(trial36):
     lab = samples.points["hand_com"].position + np.einsum("kij,kj->ki", samples.bodies["hand"].rotation, local)
     assert np.ptp(np.linalg.norm(samples.points["hand_com"].position - lab, axis=1)) > 0.05  # the hand moved away
     assert np.abs(lab - lab[0]).max() < 1e-6
+
+
+def test_outputs_are_written_in_every_format_and_read_back(tmp_path, trial36):
+    import json
+
+    import pandas as pd
+    import xarray
+
+    from backhand.report.backhand import write_outputs
+
+    result = sim.simulate_trial(trial36, end_ms=5.0)
+    files = write_outputs(result, tmp_path)
+    for key in ("series_csv", "series_parquet", "series_netcdf", "summary_json", "elbow_force", "grip_forces"):
+        assert key in files
+    csv = pd.read_csv(files["series_csv"])
+    parquet = pd.read_parquet(files["series_parquet"])
+    netcdf = xarray.open_dataset(files["series_netcdf"])
+    assert np.allclose(csv["elbow_force_n"], result.series["elbow_force_n"])
+    assert np.allclose(parquet["elbow_force_n"], result.series["elbow_force_n"])
+    assert np.allclose(netcdf["elbow_force_n"].values, result.series["elbow_force_n"])
+    summary = json.loads(open(files["summary_json"]).read())
+    assert summary["summary"]["reconstructed"] is True and summary["parameters"]["backhand_version"]

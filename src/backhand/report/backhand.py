@@ -30,6 +30,18 @@ def write_outputs(result, folder: Path) -> dict[str, str]:
     parquet_path = folder / f"{stem}-series.parquet"
     result.series.to_parquet(parquet_path, index=False)
     written["series_parquet"] = str(parquet_path)
+    try:  # NetCDF needs the optional extra: pip install "backhand[netcdf]"
+        import xarray
+
+        netcdf_path = folder / f"{stem}-series.nc"
+        dataset = xarray.Dataset.from_dataframe(result.series.set_index("time_s"))
+        dataset.attrs.update({"trial": result.trial, "reconstructed_motion": int(result.summary["reconstructed"]),
+                              "racket": result.summary["racket"], "point": result.summary["point"],
+                              "backhand_version": result.parameters["backhand_version"]})
+        dataset.to_netcdf(netcdf_path, engine="scipy")  # netCDF3 through scipy: no extra library
+        written["series_netcdf"] = str(netcdf_path)
+    except ImportError:
+        pass
     summary_path = folder / f"{stem}-summary.json"
     summary_path.write_text(json.dumps({"summary": result.summary, "parameters": result.parameters,
                                         "timings_s": result.timings}, indent=2, default=str))
