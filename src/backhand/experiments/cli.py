@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
-from backhand.errors import InputError
-
 
 def _racket_arg(parser):
     parser.add_argument("--racket", default="lm8-57", help="racket preset name or .toml file (default lm8-57)")
@@ -77,23 +73,17 @@ def _finish(args, result: dict, y_label: str, y_column: str) -> int:
     return 0
 
 
-def _speed(value: float) -> float:
-    if not math.isfinite(value) or value <= 0:
-        raise InputError("--speed", f"must be a positive speed in m/s, got {value:g}")
-    return value
-
-
 def _plate(args) -> int:
     from backhand.experiments import rigs
 
-    return _finish(args, rigs.plate(_speed(args.speed), args.ball), "ball force (N)", "ball_force_n")
+    return _finish(args, rigs.plate(args.speed, args.ball), "ball force (N)", "ball_force_n")
 
 
 def _stringbed(args) -> int:
     from backhand.equipment.stringbed import parse_point
     from backhand.experiments import rigs
 
-    result = rigs.stringbed_impact(args.racket, parse_point(args.point), _speed(args.speed), hold=args.hold)
+    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, hold=args.hold)
     return _finish(args, result, "ball force (N)", "ball_force_n")
 
 
@@ -101,7 +91,7 @@ def _oblique(args) -> int:
     from backhand.equipment.stringbed import parse_point
     from backhand.experiments import rigs
 
-    result = rigs.stringbed_impact(args.racket, parse_point(args.point), _speed(args.speed), args.angle,
+    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, args.angle,
                                    args.plane)
     return _finish(args, result, "ball force (N)", "ball_force_n")
 

@@ -56,16 +56,18 @@ class RacketGeometry:
 
 
 def racket_geometry(name: str) -> RacketGeometry:
-    """The stringbed layout of a racket preset, as the simulation places it (pin from Table 5.3,
-    the listing's string lengths from the pin; backhand.studies.simulate.racket_initial_pose)."""
+    """The stringbed layout of a racket preset, as the simulation places it: the string
+    particles' positions from the pin (``backhand.equipment.stringbed.layout``) plus the pin's
+    distance from the handle point."""
     from backhand.equipment.racket import load_racket
+    from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, layout
 
     r = load_racket(name)
-    g = {k.removeprefix("stringbed.geometry."): v for k, v in r.values.items() if k.startswith("stringbed.geometry.")}
-    to_centre = (r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"] + g["throat_anchor_offset_m"]
-                 + g["throat_string_length_m"] + g["row1_to_row2_m"])
-    return RacketGeometry(to_centre, g["row1_to_row2_m"], g["main_spacing_m"],
-                          f"racket preset {name}: pin - handle point + L19 + L20 + L24; rows L24, columns L21")
+    pos = layout({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY})
+    centre, tip_row, side = pos[LISTING_PARTICLE[(0, 0)]], pos[LISTING_PARTICLE[(1, 0)]], pos[LISTING_PARTICLE[(0, 1)]]
+    to_centre = r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"] + centre[1]
+    return RacketGeometry(to_centre, tip_row[1] - centre[1], side[0] - centre[0],
+                          f"racket preset {name}: pin - handle point + the stringbed layout from the pin")
 
 
 RACKET_GEOMETRY = {name: racket_geometry(name) for name in ("lm8-57", "lm8-75", "lm-prestige-57", "lm-prestige-70")}

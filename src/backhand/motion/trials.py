@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from backhand import presets
+from backhand.equipment.racket import RACKETS
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.spline import JointAngleHistory
 
 TRIAL_NUMBERS = (1, 8, 24, 31, 36, 56)
-RACKETS = ("lm-prestige-57", "lm-prestige-70", "lm8-57", "lm8-75")
 IMPACT_POINTS = tuple(f"{r},{c}" for r in (-1, 0, 1) for c in (-1, 0, 1))
 
 _S = presets.Spec
