@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from backhand.experiments import rigs
-from backhand.experiments.assemblies import FACTORIES
 from backhand.mechanics import codegen, model
+from backhand.models.rigs import FACTORIES
+from backhand.simulation import experiments as rigs
 
 
 def test_checksum_detects_an_edited_file(tmp_path):

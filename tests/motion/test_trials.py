@@ -4,7 +4,9 @@ import pytest
 from backhand import InputError
 from backhand.motion import TRIAL_NUMBERS, load_trial
 from backhand.motion.chain import ChainParameters
-from backhand.motion.reconstruct import _impact_point_offset, write_trial_motion
+from backhand.motion.csvfile import read_csv
+from backhand.motion.reconstruct import _impact_point_offset
+from backhand.motion.trial_builder import write_trial_motion
 from backhand.motion.trials import face_angles_from_table, trial_targets
 
 # Table 4.8 of the thesis: racket and groundstroke per trial.
@@ -61,5 +63,10 @@ def test_motion_meets_the_impact_conditions(number):
 
 def test_builder_reproduces_the_bundled_file(tmp_path):
     trial = load_trial(36, with_motion=False)
-    rebuilt = write_trial_motion(trial, tmp_path)
-    assert rebuilt.read_text() == trial.motion_path.read_text()
+    rebuilt = read_csv(write_trial_motion(trial, tmp_path))
+    bundled = read_csv(trial.motion_path)
+    assert rebuilt.metadata == bundled.metadata
+    np.testing.assert_allclose(rebuilt.time_s, bundled.time_s, rtol=0, atol=1e-12)
+    # The reconstruction is a least-squares solve: its last digits differ between machines and
+    # libraries, so the rebuilt angles need only agree to far below a motion-capture error.
+    np.testing.assert_allclose(rebuilt.values, bundled.values, rtol=0, atol=1e-6)

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
+from backhand.cli import subject as player_cli
 from backhand.errors import InputError
-from backhand.player import cli as player_cli
 from backhand.player.strength import max_voluntary_torque, torque_parameters
 
 

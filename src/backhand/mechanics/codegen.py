@@ -42,8 +42,7 @@ def cache_dir() -> Path:
 
 
 # The package source that defines models: an edit to any of it invalidates every cache entry.
-MODEL_SOURCES = ("mechanics", "equipment", "experiments/assemblies.py", "player/grip.py",
-                 "player/wobbling_mass.py", "studies/backhand_model.py")
+MODEL_SOURCES = ("mechanics", "components", "models")
 
 
 @lru_cache(maxsize=1)

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -35,7 +34,6 @@ from backhand.errors import InputError
 from backhand.motion import rotations
 from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_state
 from backhand.motion.columns import INDEX, N_SIGNALS
-from backhand.motion.csvfile import write_csv
 
 BUILDER_VERSION = "2"
 DEG = math.pi / 180.0
@@ -57,10 +55,10 @@ class RacketGeometry:
 
 def racket_geometry(name: str) -> RacketGeometry:
     """The stringbed layout of a racket preset, as the simulation places it: the string
-    particles' positions from the pin (``backhand.equipment.stringbed.layout``) plus the pin's
+    particles' positions from the pin (``backhand.components.stringbed.layout``) plus the pin's
     distance from the handle point."""
-    from backhand.equipment.racket import load_racket
-    from backhand.equipment.stringbed import GEOMETRY, LISTING_PARTICLE, layout
+    from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, layout
+    from backhand.parameters.racket import load_racket
 
     r = load_racket(name)
     pos = layout({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY})
@@ -293,37 +291,3 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
     values = histories(time_s, values0, rates0, targets, priors)
     info = {"racket_elevation_rad": float(fit.x[11]), "pose_prior_cost": float(np.sum(fit.fun[12:] ** 2))}
     return Reconstruction(np.asarray(time_s), values, values0, rates0, racket, offset, info)
-
-
-def write_trial_motion(trial, folder: str | Path | None = None, priors: Priors | None = None) -> Path:
-    """Rebuild one bundled trial's motion CSV from its trial file; returns the path written."""
-    from backhand.motion.trials import trial_targets
-
-    targets = trial_targets(trial)
-    rec = reconstruct(targets, priors)
-    folder = Path(folder) if folder else Path(__file__).resolve().parents[1] / "presets" / "trials"
-    path = folder / f"trial-{trial.number:02d}-motion.csv"
-    metadata = {
-        "trial": str(trial.number),
-        "reconstructed": "true",
-        "description": (f"RECONSTRUCTED joint-angle histories of trial {trial.number}, not measured data: "
-                        "built "
-                        f"by backhand.motion.reconstruct (builder version {BUILDER_VERSION}) from the impact "
-                        "conditions of Tables 4.1, 4.8 and 6.3, the listing's grip frame and ball position, "
-                        "and chapter 2's joint kinematics; see docs/trials.md"),
-        "impact_time_s": "0",
-    }
-    write_csv(path, rec.time_s, rec.values, metadata, angle_unit="deg", digits=10)
-    return path
-
-
-def write_all(folder: str | Path | None = None) -> list[Path]:
-    """Rebuild every bundled trial's motion CSV."""
-    from backhand.motion.trials import TRIAL_NUMBERS, load_trial
-
-    return [write_trial_motion(load_trial(n, with_motion=False), folder) for n in TRIAL_NUMBERS]
-
-
-if __name__ == "__main__":  # python -m backhand.motion.reconstruct: rebuild the bundled motion files
-    for written in write_all():
-        print(written)

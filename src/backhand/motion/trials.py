@@ -22,11 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from backhand import presets
-from backhand.equipment.racket import RACKETS
+from backhand import parameters as presets
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
+from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, ImpactTargets
 from backhand.motion.spline import JointAngleHistory
+from backhand.parameters.racket import RACKETS
 
 TRIAL_NUMBERS = (1, 8, 24, 31, 36, 56)
 IMPACT_POINTS = tuple(f"{r},{c}" for r in (-1, 0, 1) for c in (-1, 0, 1))
@@ -130,7 +131,7 @@ def trial_name(number: int) -> str:
 
 
 def _folder() -> Path:
-    return Path(str(resources.files("backhand.presets") / "trials"))
+    return Path(str(resources.files("backhand.parameters") / "presets" / "trials"))
 
 
 def load_trial(number: int | str, *, with_motion: bool = True) -> Trial:
@@ -180,8 +181,6 @@ def face_angles_from_table(racket_angles_deg) -> tuple[float, float]:
 
 def trial_targets(trial: Trial):
     """What the reconstruction must meet at impact, from a trial's file."""
-    from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, ImpactTargets
-
     if not np.allclose(trial.racket_in_hand_orientation_rad, GRIP_ORIENTATION_RAD):
         raise InputError("racket_in_hand.orientation_rad", "the reconstruction uses the listing's grip frame",
                          f"set it to {list(GRIP_ORIENTATION_RAD)}")

@@ -37,7 +37,7 @@ from scipy.optimize import least_squares
 from scipy.special import expit
 
 from backhand.errors import InputError
-from backhand.presets import Schema, Spec, load
+from backhand.parameters import Schema, Spec, load
 
 ECCENTRIC_SLOPE_RATIO = 4.3  # Yeadon, King & Wilson (2006)
 DEFAULT_PRESET = "glynn-2007"

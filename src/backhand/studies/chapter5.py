@@ -7,9 +7,9 @@ reported as what they would contain.
 
 from __future__ import annotations
 
-from backhand.equipment.ball import load_ball
-from backhand.equipment.racket import RACKETS, load_racket
-from backhand.experiments import rigs
+from backhand.parameters.ball import load_ball
+from backhand.parameters.racket import RACKETS, load_racket
+from backhand.simulation import experiments as rigs
 
 SIX_POINTS = [(-1, 0), (-1, 1), (0, 0), (0, 1), (1, 0), (1, 1)]  # one half of the symmetric face
 SPEEDS = (18.0, 33.0)
@@ -101,39 +101,3 @@ def all_tables() -> dict:
             "cor": {name: cor_table(name) for name in RACKETS},
             "static": {name: static_table(name) for name in RACKETS},
             "oblique": {name: oblique_table(name) for name in RACKETS}}
-
-
-def markdown(rows: list[dict]) -> str:
-    if not rows:
-        return ""
-    keys = list(rows[0])
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    lines += ["| " + " | ".join(str(row[k]) for k in keys) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def register(subparsers) -> None:
-    study = subparsers.add_parser("study", help="collections of runs: chapter 5 tables, sensitivity studies")
-    kinds = study.add_subparsers(dest="study", required=True, parser_class=type(study))
-    ch5 = kinds.add_parser("chapter5", help="the chapter 5 component results in the thesis's table shapes")
-    ch5.add_argument("--json", action="store_true", help="print one JSON object on standard output")
-    ch5.set_defaults(handler=_chapter5)
-    from backhand.studies.chapter6 import register_study
-
-    register_study(kinds)
-
-
-def _chapter5(args) -> int:
-    from backhand.cli import emit
-
-    tables = all_tables()
-    parts = []
-    for key, value in tables.items():
-        if isinstance(value, dict):
-            for name, rows in value.items():
-                parts.append(f"### {key}: {name}\n\n{markdown(rows)}\n")
-        else:
-            parts.append(f"### {key}\n\n{markdown(value)}\n")
-    emit(tables, args.json, "\n".join(parts))
-    return 0
-

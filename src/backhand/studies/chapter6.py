@@ -8,9 +8,8 @@ measured performances.
 
 from __future__ import annotations
 
-from backhand.equipment.racket import load_racket
-from backhand.studies.chapter5 import markdown
-from backhand.studies.simulate import simulate_trial
+from backhand.parameters.racket import load_racket
+from backhand.simulation.trial import simulate_trial
 
 MEASURES = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n")
 EARLY = ("mfet_first_15ms_nm", "mpst_first_15ms_nm", "mijf_first_15ms_n")
@@ -114,17 +113,3 @@ def all_tables() -> dict:
             "impact point, trial 36 (Table 6.9)": points_table(),
             "frame, trial 8 (Tables 6.10, 6.11)": trial8_table(),
             "string tension, trial 8 (Table 6.12)": tension_table()}
-
-
-def register_study(kinds) -> None:
-    parser = kinds.add_parser("chapter6", help="the six trials and the sensitivity runs beside chapter 6's tables")
-    parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
-    parser.set_defaults(handler=_chapter6)
-
-
-def _chapter6(args) -> int:
-    from backhand.cli import emit
-
-    tables = all_tables()
-    emit(tables, args.json, "\n".join(f"### {name}\n\n{markdown(rows)}\n" for name, rows in tables.items()))
-    return 0

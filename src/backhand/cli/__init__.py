@@ -1,0 +1,48 @@
+"""The ``backhand`` command.
+
+One module per command group, each exposing ``register(subparsers)``; this module stays a thin
+dispatcher. With ``--json`` a command prints exactly one JSON object on standard output; logs and
+progress bars go to standard error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from backhand import __version__
+from backhand.cli import bench, experiment, presets, simulate, study, subject
+from backhand.errors import InputError
+
+COMMAND_MODULES = (presets, experiment, subject, simulate, study, bench)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line and exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"backhand: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="backhand", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"backhand {__version__}")
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for module in COMMAND_MODULES:
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except InputError as exc:
+        print(f"backhand: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("backhand: interrupted", file=sys.stderr)
+        return 130
+
+

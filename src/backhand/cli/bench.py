@@ -1,0 +1,38 @@
+"""``backhand bench``: wall times of the fast path, and its speed-up over the reference path,
+measured in one run on this machine (ratios are what to compare across machines).
+
+Warm times are medians over repeated runs after a first run that loads the compiled models.
+The cold start is measured in a child process with an empty model cache.
+"""
+
+from __future__ import annotations
+
+import os
+
+from backhand import __version__
+from backhand.cli.output import emit
+from backhand.errors import InputError
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("bench", help="wall times of the fast path against the reference path")
+    parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    parser.add_argument("--repeats", type=int, default=5, help="warm runs per timing (median reported)")
+    parser.add_argument("--skip-cold", action="store_true", help="skip the cold-start measurement")
+    parser.set_defaults(handler=_bench)
+
+
+def _bench(args) -> int:
+    from backhand.simulation import benchmark
+
+    if args.repeats < 1:
+        raise InputError("--repeats", "must be at least 1")
+    result: dict = {"backhand_version": __version__, "cpu_count": os.cpu_count()}
+    result.update(benchmark.trial_benchmark(repeats=args.repeats, cold=not args.skip_cold))
+    result.update(benchmark.experiment_timings(args.repeats))
+    result.update(benchmark.stringbed_speedup(args.repeats))
+    if not args.skip_cold:
+        result["experiment_cold_start_s"] = benchmark.cold_start(
+            "from backhand.simulation import experiments as rigs; rigs.stringbed_impact('lm8-57', (0, 0), 25.0)")
+    emit(result, args.json)
+    return 0

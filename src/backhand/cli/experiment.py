@@ -1,0 +1,124 @@
+"""``backhand experiment ...``: the chapter 5 equipment tests from the command line."""
+
+from __future__ import annotations
+
+
+def _racket_arg(parser):
+    parser.add_argument("--racket", default="lm8-57", help="racket preset name or .toml file (default lm8-57)")
+
+
+def _point_arg(parser):
+    parser.add_argument("--point", default="0,0", help="stringbed point R,C (R, C in -1, 0, 1) or 'centre'")
+
+
+def _common(parser):
+    parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    parser.add_argument("--plot", metavar="FILE", help="write a figure of the trace (PNG, PDF or SVG)")
+    parser.add_argument("--csv", metavar="FILE", help="write the trace as CSV")
+
+
+def register(subparsers) -> None:
+    experiment = subparsers.add_parser("experiment", help="simulate the chapter 5 equipment tests")
+    kinds = experiment.add_subparsers(dest="experiment", required=True, parser_class=type(experiment))
+
+    plate = kinds.add_parser("plate", help="ball fired normally at a rigid force plate (5.5.2)")
+    plate.add_argument("--speed", type=float, required=True, help="inbound speed, m/s")
+    plate.add_argument("--ball", default="pro-penn-titanium", help="ball preset")
+    _common(plate)
+    plate.set_defaults(handler=_plate)
+
+    modes = kinds.add_parser("frame-modes", help="the suspended two-part frame: linear modes and hammer test (5.4)")
+    _racket_arg(modes)
+    _common(modes)
+    modes.set_defaults(handler=_frame_modes)
+
+    stringbed = kinds.add_parser("stringbed", help="ball fired normally at the clamped racket (5.6.2)")
+    _racket_arg(stringbed)
+    _point_arg(stringbed)
+    stringbed.add_argument("--speed", type=float, required=True, help="inbound speed, m/s")
+    stringbed.add_argument("--hold", choices=("clamped", "handle"), default="clamped",
+                           help="clamp the whole frame (default) or only the handle, letting the head bend")
+    _common(stringbed)
+    stringbed.set_defaults(handler=_stringbed)
+
+    static = kinds.add_parser("static", help="a load hung from the clamped stringbed (5.6.2)")
+    _racket_arg(static)
+    _point_arg(static)
+    static.add_argument("--mass", type=float, required=True, help="hung mass, kg")
+    static.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    static.set_defaults(handler=_static)
+
+    oblique = kinds.add_parser("oblique", help="ball fired obliquely, with friction (5.5.2)")
+    _racket_arg(oblique)
+    _point_arg(oblique)
+    oblique.add_argument("--speed", type=float, required=True, help="inbound speed, m/s")
+    oblique.add_argument("--angle", type=float, required=True, help="degrees from the stringbed normal")
+    oblique.add_argument("--plane", choices=("longitudinal", "lateral"), default="longitudinal",
+                         help="plane of the inbound velocity (default: the racket's longitudinal plane)")
+    _common(oblique)
+    oblique.set_defaults(handler=_oblique)
+
+
+def _finish(args, result: dict, y_label: str, y_column: str) -> int:
+    from backhand.cli.output import emit
+
+    trace = result.pop("trace", None)
+    if trace is not None and getattr(args, "csv", None):
+        trace.to_csv(args.csv, index=False)
+    if trace is not None and getattr(args, "plot", None):
+        from backhand.report.plots import trace_plot
+
+        trace_plot(trace, y_column, y_label, args.plot, title=f"backhand experiment {args.experiment}")
+    emit(result, args.json)
+    return 0
+
+
+def _plate(args) -> int:
+    from backhand.simulation import experiments as rigs
+
+    return _finish(args, rigs.plate(args.speed, args.ball), "ball force (N)", "ball_force_n")
+
+
+def _stringbed(args) -> int:
+    from backhand.components.stringbed import parse_point
+    from backhand.simulation import experiments as rigs
+
+    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, hold=args.hold)
+    return _finish(args, result, "ball force (N)", "ball_force_n")
+
+
+def _oblique(args) -> int:
+    from backhand.components.stringbed import parse_point
+    from backhand.simulation import experiments as rigs
+
+    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, args.angle,
+                                   args.plane)
+    return _finish(args, result, "ball force (N)", "ball_force_n")
+
+
+def _static(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.components.stringbed import parse_point
+    from backhand.simulation import experiments as rigs
+
+    emit(rigs.static_load(args.racket, parse_point(args.point), args.mass), args.json)
+    return 0
+
+
+def _frame_modes(args) -> int:
+    from backhand.parameters.racket import load_racket
+    from backhand.simulation import experiments as rigs
+
+    result = rigs.frame_linear_modes(args.racket)
+    result["analytic_two_body"] = rigs.two_body_modes(load_racket(args.racket))
+    traces = {}
+    for mode in ("out_of_plane", "in_plane"):
+        hammer = rigs.hammer_test(args.racket, mode)
+        traces[mode] = hammer.pop("trace")
+        result[f"hammer_{mode}"] = hammer
+    trace = traces["out_of_plane"].rename(columns={"acceleration_m_s2": "out_of_plane_acceleration_m_s2"})
+    trace["in_plane_acceleration_m_s2"] = traces["in_plane"]["acceleration_m_s2"].to_numpy()
+    result["trace"] = trace
+    return _finish(args, result, "handle acceleration (m/s²)",
+                   ["out_of_plane_acceleration_m_s2", "in_plane_acceleration_m_s2"])
+

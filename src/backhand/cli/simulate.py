@@ -1,0 +1,49 @@
+"""``backhand simulate``: the full backhand for one trial."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+REQUIRED_KEYS = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "ball_speed_out_m_s",
+                 "peak_grip_hypothenar_n", "peak_grip_thenar_n")
+
+
+def register(subparsers) -> None:
+    sim = subparsers.add_parser("simulate", help="the full backhand: ball impact to 50 ms after, elbow loads")
+    sim.add_argument("--trial", required=True, help="bundled trial: 1, 8, 24, 31, 36 or 56 (reconstructed)")
+    sim.add_argument("--racket", help="racket preset or .toml file (default: the trial's)")
+    sim.add_argument("--point", help="stringbed point R,C or 'centre' (default: the trial's)")
+    sim.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                     help="override a parameter by path, e.g. racket.stringbed.initial_tension_n=813.1")
+    sim.add_argument("--end-ms", type=float, default=50.0, help="simulated time after impact (default 50)")
+    sim.add_argument("--sample-ms", type=float, default=0.5, help="output interval (default 0.5, as chapter 6)")
+    sim.add_argument("--rtol", type=float, default=1e-7, help="relative tolerance (listing RELERR 1e-7)")
+    sim.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (listing ABSERR 1e-8)")
+    sim.add_argument("--out", metavar="DIR", help="write time series (CSV, Parquet), summary and figures here")
+    sim.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    sim.set_defaults(handler=_simulate)
+
+
+def _simulate(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.errors import InputError
+    from backhand.parameters import parse_assignments
+    from backhand.simulation.trial import simulate_trial
+
+    for name in ("rtol", "atol"):
+        value = getattr(args, name)
+        if not (math.isfinite(value) and 0 < value < 1e-2):
+            raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
+    result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=parse_assignments(args.set),
+                            end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol)
+    summary = dict(result.summary)
+    if args.out:
+        from backhand.report.backhand import write_outputs
+
+        summary["outputs"] = write_outputs(result, Path(args.out))
+    text = "\n".join([f"trial {summary['trial']} (RECONSTRUCTED motion), racket {summary['racket']}, "
+                      f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS])
+    emit(summary, args.json, text)
+    return 0
+

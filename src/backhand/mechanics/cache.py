@@ -1,0 +1,145 @@
+"""The one on-disk cache of generated modules (compiled models, the Kane joint loads).
+
+Every entry is Python source written by the package, named by a key that hashes every package
+source it depends on (the caller lists them; a listed source that does not exist is an error,
+never skipped), the package version and the versions of the libraries that print or compile it.
+Each file ends in a checksum line: a file whose body does not match, or that fails to import, is
+rebuilt with one warning, never trusted. Writes are atomic (a reader never sees half a file).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import logging
+import os
+import shutil
+import sys
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+import backhand
+from backhand.errors import InputError
+
+log = logging.getLogger(__name__)
+
+_CHECKSUM_PREFIX = "# checksum: "
+PACKAGE_DIR = Path(backhand.__file__).parent
+
+
+def cache_dir() -> Path:
+    """Where generated modules live: $BACKHAND_CACHE_DIR, else the user cache folder."""
+    root = os.environ.get("BACKHAND_CACHE_DIR")
+    if root is not None and not root.strip():
+        raise InputError("BACKHAND_CACHE_DIR", "is set but empty", "unset it or give a folder")
+    if root:
+        path = Path(root)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or (Path.home() / ".cache")
+        path = Path(base) / "backhand"
+    path = path / f"v{backhand.__version__}"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError("BACKHAND_CACHE_DIR", f"cannot use {str(path)!r} for the model cache: {exc.strerror}",
+                         "point BACKHAND_CACHE_DIR at a writable folder") from None
+    return path
+
+
+def source_digest(sources: Iterable[str], *extra: str) -> str:
+    """A hash of package source files (paths relative to the package; a folder means every
+    ``.py`` file in it) and of ``extra`` strings. A missing source is a programming error."""
+    digest = hashlib.sha256()
+    for part in extra:
+        digest.update(part.encode())
+    for entry in sources:
+        path = PACKAGE_DIR / entry
+        if not path.exists():
+            raise FileNotFoundError(f"model cache key: package source {entry!r} does not exist")
+        for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            if "__pycache__" in file.parts:
+                continue
+            digest.update(str(file.relative_to(PACKAGE_DIR)).encode())
+            digest.update(file.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _checksum(body: str) -> str:
+    return hashlib.sha256(body.encode()).hexdigest()
+
+
+def write_module(path: Path, source: str) -> None:
+    body = source if source.endswith("\n") else source + "\n"
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(body + _CHECKSUM_PREFIX + _checksum(body) + "\n")
+    os.replace(tmp, path)
+
+
+def is_intact(path: Path) -> bool:
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError):
+        return False
+    head, sep, tail = text.rpartition(_CHECKSUM_PREFIX)
+    return bool(sep) and tail.strip() == _checksum(head)
+
+
+def module_name(path: Path) -> str:
+    return f"backhand_generated_{path.stem.replace('-', '_')}"
+
+
+def import_module(path: Path):
+    name = module_name(path)
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+def discard_compiled(path: Path) -> None:
+    """Remove numba's on-disk compilation of a generated module (its index and data files)."""
+    stem = path.stem
+    folder = path.parent / "__pycache__"
+    if folder.is_dir():
+        for file in folder.glob(f"{stem}.*"):
+            file.unlink(missing_ok=True)
+
+
+def load_generated(key: str, generate: Callable[[], str], check: Callable[[object], None] | None = None):
+    """The generated module ``key`` from the cache, built with ``generate()`` when it is missing,
+    damaged or fails ``check`` (which raises on a module that does not fit)."""
+    path = cache_dir() / f"{key}.py"
+    if path.exists():
+        if is_intact(path):
+            try:
+                module = import_module(path)
+                if check:
+                    check(module)
+                return module
+            except Exception as exc:  # a damaged entry is rebuilt, never trusted
+                log.warning("rebuilding damaged model cache entry %s: %s", path.name, exc)
+                sys.modules.pop(module_name(path), None)
+        else:
+            log.warning("rebuilding model cache entry %s: checksum mismatch", path.name)
+        discard_compiled(path)
+    write_module(path, generate())
+    sys.modules.pop(module_name(path), None)
+    module = import_module(path)
+    if check:
+        check(module)
+    return module
+
+
+def clear() -> None:
+    """Empty this version's cache folder."""
+    shutil.rmtree(cache_dir(), ignore_errors=True)

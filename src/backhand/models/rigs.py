@@ -1,0 +1,88 @@
+"""The chapter 5 test rigs as assemblies of the same equipment components.
+
+Each factory builds an :class:`~backhand.mechanics.assembly.Assembly`; :func:`model` compiles
+it once (cached on disk). The ball can strike any of the nine string particles: one contact per
+particle, switched by the parameters ``ball.target.R_C``, so a sweep over impact points uses one
+compiled model.
+"""
+
+from __future__ import annotations
+
+from backhand.components.ball import add_ball, add_contact
+from backhand.components.frame import add_frame
+from backhand.components.stringbed import POINTS, add_stringbed
+from backhand.mechanics.assembly import Assembly
+from backhand.mechanics.model import Model, compile_assembly
+
+
+def plate() -> Assembly:
+    """A ball fired along -x at a rigid force plate at the origin (5.5.2)."""
+    asm = Assembly("plate")
+    ball = add_ball(asm)
+    surface = asm.origin.locatenew("plate", 0)
+    surface.set_vel(asm.N, 0)
+    add_contact(asm, ball, surface, asm.base.x)
+    asm.add_invariants()
+    return asm
+
+
+def _ball_on_strings(asm: Assembly, frame, strings) -> None:
+    ball = add_ball(asm)
+    normal = asm.param("ball.face") * frame.F.y
+    for r, c in POINTS:
+        add_contact(asm, ball, strings.nodes[(r, c)], normal, friction=asm.param(f"ball.friction_mu.{r}_{c}"),
+                    weight=asm.param(f"ball.target.{r}_{c}"), label=f"{r}_{c}",
+                    carrier=frame.F if frame.F is not asm.base else None)
+
+
+def clamped_racket(hold: str = "clamped") -> Assembly:
+    """The racket clamped in the rig (5.6.2): strings and ball; with ``hold='handle'`` the head
+    also bends on its pin."""
+    asm = Assembly(f"racket-{hold}")
+    frame = add_frame(asm, hold=hold)
+    strings = add_stringbed(asm, frame.F, frame.pin)
+    _ball_on_strings(asm, frame, strings)
+    asm.add_invariants()
+    return asm
+
+
+def free_racket(with_ball: bool = True) -> Assembly:
+    """A freely floating racket (no grip): for conservation checks."""
+    asm = Assembly("racket-free" + ("-ball" if with_ball else ""))
+    frame = add_frame(asm, hold="free")
+    strings = add_stringbed(asm, frame.F, frame.pin)
+    if with_ball:
+        _ball_on_strings(asm, frame, strings)
+    asm.add_invariants()
+    return asm
+
+
+def suspended_frame() -> Assembly:
+    """The unstrung two-part frame hanging free, struck by an impact hammer at the handle point
+    (5.4.2). The hammer force is the input ``hammer.force_n`` along the unit vector
+    ``hammer.direction_[123]`` fixed in the handle."""
+    asm = Assembly("frame-suspended")
+    frame = add_frame(asm, hold="free")
+    E = frame.E
+    direction = sum((asm.param(f"hammer.direction_{i}") * axis for i, axis in zip((1, 2, 3), (E.x, E.y, E.z),
+                                                                                   strict=True)), 0 * E.x)
+    asm.add_force(frame.handle_point, asm.input("hammer.force_n") * direction)
+    acc = frame.handle_point.acc(asm.N)
+    for i, axis in zip((1, 2, 3), (E.x, E.y, E.z), strict=True):
+        asm.add_output(f"handle_acceleration_{i}_m_s2", acc.dot(axis), "m/s^2")
+    asm.add_invariants()
+    return asm
+
+
+FACTORIES = {
+    "plate": plate,
+    "racket-clamped": clamped_racket,
+    "racket-handle": lambda: clamped_racket("handle"),
+    "racket-free-ball": free_racket,
+    "racket-free": lambda: free_racket(False),
+    "frame-suspended": suspended_frame,
+}
+
+
+def model(key: str) -> Model:
+    return compile_assembly(key, FACTORIES[key])

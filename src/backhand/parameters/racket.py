@@ -1,0 +1,112 @@
+"""Racket presets: frame, stringbed and friction parameters, validated, with their sources.
+
+The bundled presets are the four racket/string combinations of the thesis (``lm-prestige-57``,
+``lm-prestige-70``, ``lm8-57``, ``lm8-75``) and the 11-parameter stringbed fits of the two high
+tensions (``-all11``). Users may pass their own ``.toml`` file of the same shape.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from backhand.components.frame import frame_parameters
+from backhand.components.stringbed import (
+    BASE_STIFFNESS,
+    FRAME_FACTOR,
+    GEOMETRY,
+    check_geometry,
+    stringbed_parameters,
+)
+from backhand.errors import InputError
+from backhand.parameters import Preset, Schema, Spec, load
+
+RACKETS = ("lm-prestige-57", "lm-prestige-70", "lm8-57", "lm8-75")
+
+_MASS, _LEN, _MOI = Spec("positive", "kg"), Spec("positive", "m"), Spec("positive", "kg m^2")
+RACKET_SCHEMA = Schema(
+    kind="rackets",
+    specs={
+        "frame.length_m": _LEN,
+        "frame.pin_from_butt_m": _LEN,
+        "frame.handle_point_from_butt_m": _LEN,
+        "frame.handle_mass_kg": _MASS,
+        "frame.handle_com_from_butt_m": _LEN,
+        "frame.handle_inertia_transverse_kgm2": _MOI,
+        "frame.handle_inertia_frontal_kgm2": _MOI,
+        "frame.handle_inertia_longitudinal_kgm2": _MOI,
+        "frame.head_mass_kg": _MASS,
+        "frame.head_com_from_pin_m": _LEN,
+        "frame.head_inertia_transverse_kgm2": _MOI,
+        "frame.head_inertia_frontal_kgm2": _MOI,
+        "frame.head_inertia_longitudinal_kgm2": _MOI,
+        "frame.out_of_plane_stiffness_nm_rad": Spec("positive", "N m/rad"),
+        "frame.out_of_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad"),
+        "frame.in_plane_stiffness_nm_rad": Spec("positive", "N m/rad"),
+        "frame.in_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad"),
+        "stringbed.node_mass_kg": _MASS,
+        "stringbed.initial_tension_n": Spec("nonnegative", "N"),
+        **{f"stringbed.{n}": Spec("positive", "N/m") for n in BASE_STIFFNESS.values()},
+        **{f"stringbed.{n}": Spec("positive") for n in FRAME_FACTOR.values()},
+        **{f"stringbed.geometry.{n}": Spec("positive", "m") for n in GEOMETRY},
+        "friction.mu_centre": Spec("nonnegative"),
+        "friction.mu_edge": Spec("nonnegative"),
+        "friction.mu_corner": Spec("nonnegative"),
+    },
+    optional={
+        "reference.unstrung_mass_kg": None, "reference.unstrung_com_from_butt_m": None,
+        "reference.unstrung_inertia_transverse_kgm2": None, "reference.unstrung_inertia_frontal_kgm2": None,
+        "reference.unstrung_inertia_longitudinal_kgm2": None, "reference.brdc_mass_kg": None,
+        "reference.brdc_stringbed_stiffness_percent": None, "reference.brdc_frame_stiffness_percent": None,
+        "reference.brdc_balance_from_butt_m": None, "reference.string_tension_lbs": None,
+        "stringbed.pretension_variant": "equation",
+        "frame.torque_axes": "listing",
+    },
+)
+PRETENSION_VARIANTS = ("equation", "listing")
+
+
+def _check_physical(racket: Preset) -> None:
+    v = racket.values
+    length, pin = v["frame.length_m"], v["frame.pin_from_butt_m"]
+    if pin >= length:
+        raise InputError("racket.frame.pin_from_butt_m", f"{pin:g} m is not inside the {length:g} m racket")
+    if v["frame.handle_com_from_butt_m"] >= pin:
+        raise InputError("racket.frame.handle_com_from_butt_m", "the handle part's centre must lie below the pin")
+    if pin + v["frame.head_com_from_pin_m"] >= length:
+        raise InputError("racket.frame.head_com_from_pin_m", "the head part's centre must lie inside the racket")
+    if v["frame.handle_point_from_butt_m"] >= pin:
+        raise InputError("racket.frame.handle_point_from_butt_m", "the handle point must lie on the handle")
+    for part in ("handle", "head"):
+        t, f, lo = (v[f"frame.{part}_inertia_{a}_kgm2"] for a in ("transverse", "frontal", "longitudinal"))
+        # Principal moments of a rigid body obey the triangle inequality.
+        if t > f + lo or f > t + lo or lo > t + f:
+            raise InputError(f"racket.frame.{part}_inertia_frontal_kgm2",
+                             "these principal moments of inertia violate the triangle inequality")
+    if v["stringbed.pretension_variant"] not in PRETENSION_VARIANTS:
+        raise InputError("racket.stringbed.pretension_variant", f"unknown {v['stringbed.pretension_variant']!r}",
+                         f"choose one of {', '.join(PRETENSION_VARIANTS)}")
+    if v["frame.torque_axes"] not in ("listing", "joint"):
+        raise InputError("racket.frame.torque_axes", f"unknown {v['frame.torque_axes']!r}",
+                         "choose listing or joint")
+    check_geometry({n: v[f"stringbed.geometry.{n}"] for n in GEOMETRY})
+
+
+def load_racket(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> Preset:
+    """A validated racket preset; ``overrides`` maps paths (with or without ``racket.``) to values."""
+    racket = load("rackets", name_or_path, RACKET_SCHEMA)
+    if overrides:
+        racket = racket.with_values({k.removeprefix("racket."): v for k, v in overrides.items()}, RACKET_SCHEMA)
+    _check_physical(racket)
+    return racket
+
+
+def racket_parameters(racket: Preset) -> dict[str, float]:
+    """The run-time model parameters of a racket (frame and stringbed)."""
+    return {**frame_parameters(racket),
+            **stringbed_parameters(racket, racket["stringbed.pretension_variant"])}
+
+
+def friction_coefficient(racket: Preset, region: str) -> float:
+    return racket[f"friction.mu_{region}"]
