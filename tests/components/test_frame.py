@@ -6,9 +6,12 @@ import pytest
 
 from backhand.components.frame import frame_parameters
 from backhand.mechanics.model import InputPlan
+from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.rigs import model
 from backhand.parameters.racket import RACKETS, load_racket
 from backhand.simulation import experiments as rigs
+
+FREE = InputPlan(constants={"hammer.force_n": 0.0, **{f"gravity.{a}": 0.0 for a in "xyz"}})  # no blow, no gravity
 
 
 @pytest.mark.parametrize("name", RACKETS)
@@ -41,9 +44,7 @@ def test_undamped_free_frame_conserves_energy_and_momentum():
     # Start bent in both planes, spinning and drifting: a general free motion.
     y0 = m.state(q={"racket.bend_out_of_plane": 0.01, "racket.bend_in_plane": -0.004},
                  u={"racket.handle_angle_1": 3.0, "racket.handle_angle_3": -1.0, "racket.handle_x": 2.0})
-    plan = InputPlan()
-    run = m.run(p, y0, 0.05, plan, rtol=1e-10, atol=1e-12, sample_dt=1e-3)
-    out = m.output_frame(run.times, run.states, p, plan)
+    out = solve(Problem(m, p, y0, FREE, 0.05, settings=Settings(rtol=1e-10, atol=1e-12, sample_dt=1e-3))).outputs()
     energy = out["kinetic_energy_j"] + out["potential_energy_j"]
     assert np.ptp(energy) < 1e-7 * energy.iloc[0]
     assert out["potential_energy_j"].max() > 1e-3  # there was vibration energy to conserve
@@ -58,8 +59,6 @@ def test_listing_torque_axes_are_conservative_for_one_bending_plane():
     m = model("frame-suspended")
     p = m.parameter_vector(frame_parameters(racket) | {f"hammer.direction_{i}": 0.0 for i in (1, 2, 3)})
     y0 = m.state(q={"racket.bend_in_plane": -0.01}, u={"racket.handle_x": 2.0})
-    plan = InputPlan()
-    run = m.run(p, y0, 0.05, plan, rtol=1e-10, atol=1e-12, sample_dt=1e-3)
-    out = m.output_frame(run.times, run.states, p, plan)
+    out = solve(Problem(m, p, y0, FREE, 0.05, settings=Settings(rtol=1e-10, atol=1e-12, sample_dt=1e-3))).outputs()
     energy = out["kinetic_energy_j"] + out["potential_energy_j"]
     assert np.ptp(energy) < 1e-8 * energy.iloc[0]

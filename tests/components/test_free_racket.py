@@ -5,6 +5,7 @@ import numpy as np
 
 from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.mechanics.model import InputPlan, Ramp
+from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.rigs import model
 from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball
 from backhand.parameters.racket import friction_coefficient, load_racket, racket_parameters
@@ -29,9 +30,8 @@ def _impact(couple_on_head: float):
     # The handle point is the base origin and the racket lies along the base axes at the start.
     y0 = m.state(q={"ball.x": lateral, "ball.z": pin + along},
                  u={"ball.y": -20.0, "ball.z": 6.0, "racket.handle_y": 5.0, "racket.handle_angle_1": 2.0})
-    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)})
-    run = m.run(p, y0, 0.03, plan, rtol=1e-10, atol=1e-13, sample_dt=2e-4)
-    return m.output_frame(run.times, run.states, p, plan)
+    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)}, constants={f"gravity.{a}": 0.0 for a in "xyz"})
+    return solve(Problem(m, p, y0, plan, 0.03, settings=Settings(rtol=1e-10, atol=1e-13, sample_dt=2e-4))).outputs()
 
 
 def test_momentum_is_conserved_through_an_off_centre_oblique_impact():

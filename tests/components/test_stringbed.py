@@ -6,6 +6,7 @@ import pytest
 
 from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, layout
 from backhand.mechanics.model import InputPlan, Ramp
+from backhand.mechanics.problem import Phase, Problem, Settings, solve
 from backhand.mechanics.reference import ReferenceModel
 from backhand.models.rigs import FACTORIES, model
 from backhand.parameters.ball import friction_parameters, load_ball
@@ -77,9 +78,8 @@ def test_undamped_stringbed_conserves_energy():
                "ball.contact_couple_on_head": 0.0}
     p = m.parameter_vector(params)
     y0 = m.state(q={"string_0_0": -0.01, "string_1_1": 0.004})
-    plan = InputPlan(constants={"gravity.y": -9.81})
-    run = m.run(p, y0, 0.02, plan, rtol=1e-11, atol=1e-14, sample_dt=2e-4)
-    out = m.output_frame(run.times, run.states, p, plan)
+    plan = InputPlan(constants={"gravity.x": 0.0, "gravity.y": -9.81, "gravity.z": 0.0, "ramp.ball_force": 1.0})
+    out = solve(Problem(m, p, y0, plan, 0.02, settings=Settings(rtol=1e-11, atol=1e-14, sample_dt=2e-4))).outputs()
     energy = (out["kinetic_energy_j"] + out["potential_energy_j"]).to_numpy()
     assert out["kinetic_energy_j"].max() > 0.1 * energy[0]
     assert np.ptp(energy) < 1e-8 * abs(energy).max()
@@ -106,13 +106,16 @@ def test_fast_path_agrees_with_the_reference_path():
     p = m.parameter_vector(params)
     x, z = layout({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY})[LISTING_PARTICLE[point]]
     y0 = m.state(q={"ball.x": x, "ball.z": z}, u={"ball.y": -25.0, "ball.z": 8.0})
-    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)}, constants={"gravity.z": -9.81})
-    fast = m.run(p, y0, 0.02, plan, rtol=1e-10, atol=1e-13, events=("ball_leaves_0_1",))
-    slow = reference.run(p, y0, 0.02, plan, rtol=1e-10, atol=1e-13, events=("ball_leaves_0_1",), max_step=1e-4)
-    assert fast.event == "ball_leaves_0_1"
-    assert fast.t == pytest.approx(slow.t_events[0][0], rel=1e-6)
-    assert np.allclose(fast.y, slow.y_events[0][0], rtol=1e-5, atol=1e-8)
-    compiled_out = m.output_frame(np.array([fast.t]), fast.y[None, :], p, plan).iloc[0]
-    reference_out = reference.outputs(fast.t, fast.y, p, plan)
+    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)}, constants={"gravity.x": 0.0, "gravity.y": 0.0,
+                                                                           "gravity.z": -9.81})
+    problem = Problem(m, p, y0, plan, 0.02, phases=(Phase("contact", until="ball_leaves_0_1"),),
+                      settings=Settings(rtol=1e-10, atol=1e-13, h_max=1e-4))
+    fast, slow = solve(problem), solve(problem, "reference")
+    assert fast.phases[0].event == slow.phases[0].event == "ball_leaves_0_1"
+    assert fast.t_final == pytest.approx(slow.t_final, rel=1e-6)
+    assert np.allclose(fast.final_state, slow.final_state, rtol=1e-5, atol=1e-8)
+    compiled_out = m.output_frame(np.array([fast.t_final]), fast.final_state[None, :], p,
+                                  problem.packed_inputs).iloc[0]
+    reference_out = reference.outputs(fast.t_final, fast.final_state, p, plan)
     for name in ("ball_force_0_1_n", "kinetic_energy_j", "potential_energy_j"):
         assert compiled_out[name] == pytest.approx(reference_out[name], rel=1e-9, abs=1e-9)

@@ -146,19 +146,20 @@ def test_bad_overrides_are_refused(trial36):
 
 
 def test_fast_path_agrees_with_the_reference_path(trial36):
-    from backhand.mechanics.model import derive_equations
-    from backhand.mechanics.reference import ReferenceModel
-    from backhand.models.backhand import FACTORIES
+    from dataclasses import replace
 
-    setup = sim.prepare(trial36)
+    from backhand.mechanics.problem import Settings, solve
+
+    setup = sim.prepare(trial36, end_ms=2.0)
     chain = chain_state_from_motion(trial36.motion, sim._grid(0.002), setup.chain)
-    problem = sim.racket_problem(setup, chain)
-    m = problem.model
-    p = m.parameter_vector(problem.values)
-    fast = m.run(p, problem.y0, 0.002, problem.plan, rtol=1e-10, atol=1e-12)
-    reference = ReferenceModel(derive_equations("backhand-racket", FACTORIES["backhand-racket"]))
-    slow = reference.run(p, problem.y0, 0.002, problem.plan, rtol=1e-10, atol=1e-12, max_step=2e-5)
-    assert np.allclose(fast.y, slow.y[:, -1], rtol=1e-5, atol=1e-8)
+    problem = sim.racket_problem(setup, chain).problem
+    problem = replace(problem, settings=Settings(rtol=1e-10, atol=1e-12, sample_dt=5e-4, h_max=2e-5))
+    fast, slow = solve(problem), solve(problem, "reference")
+    assert fast.t_final == slow.t_final == pytest.approx(0.002)
+    assert np.allclose(fast.final_state, slow.final_state, rtol=1e-5, atol=1e-8)
+    for wobbling in ("upper_arm", "forearm"):
+        tissue = sim.wobbling_problem(setup, chain, wobbling)
+        assert np.allclose(solve(tissue).final_state, solve(tissue, "reference").final_state, rtol=1e-5, atol=1e-9)
 
 
 def test_the_subject_body_comes_from_the_players_measurements(trial36):
@@ -183,9 +184,9 @@ def test_racket_at_rest_in_the_lab_stays_there_while_the_hand_moves(trial36):
 
     setup = sim.prepare(trial36, end_ms=10.0, overrides={"options.ball": False, "options.gravity": False})
     chain = chain_state_from_motion(trial36.motion, sim._grid(setup.end_s), setup.chain)
-    problem = sim.racket_problem(setup, chain)
+    problem = sim.racket_problem(setup, chain).problem
     m = problem.model
-    values = dict(problem.values)
+    values = dict(zip(m.parameters, problem.parameters, strict=True))
     for name in list(values):
         if name.startswith("grip.") and ("stiffness" in name or "damping" in name or "preload" in name
                                          or "initial" in name):
@@ -193,7 +194,7 @@ def test_racket_at_rest_in_the_lab_stays_there_while_the_hand_moves(trial36):
     hand, com = chain.bodies["hand"], chain.points["hand_com"]
     w_hand = hand.rotation[0].T @ hand.angular_velocity[0]
     v_hand = hand.rotation[0].T @ com.velocity[0]
-    q = {c: problem.y0[m.coordinates.index(c)] for c in sim.HANDLE_COORDINATES}
+    q = {c: problem.initial_state[m.coordinates.index(c)] for c in sim.HANDLE_COORDINATES}
     a, b, c = q["racket.handle_angle_3"], q["racket.handle_angle_2"], q["racket.handle_angle_1"]
     handle = np.array([q["racket.handle_x"], q["racket.handle_y"], q["racket.handle_z"]])
     # Relative motion that cancels the hand's: E turns at -w_hand relative to the hand.
@@ -202,11 +203,15 @@ def test_racket_at_rest_in_the_lab_stays_there_while_the_hand_moves(trial36):
                           [np.cos(b) * np.cos(c), -np.sin(c), 0.0]])
     rates = np.linalg.solve(rates_map, w_rel_child)
     v_rel = -(v_hand + np.cross(w_hand, handle))
-    y0 = problem.y0.copy()
+    y0 = problem.initial_state.copy()
     for name, value in zip(sim.HANDLE_COORDINATES, [*v_rel, *rates], strict=True):
         y0[m.n + m.coordinates.index(name)] = value
-    p = m.parameter_vector(values)
-    run = m.run(p, y0, setup.end_s, problem.plan, rtol=1e-10, atol=1e-12, sample_dt=5e-4)
+    from dataclasses import replace
+
+    from backhand.mechanics.problem import Settings, solve
+
+    run = solve(replace(problem.with_parameters(values).with_state(y0),
+                        settings=Settings(rtol=1e-10, atol=1e-12, sample_dt=5e-4)))
     samples = chain_state_from_motion(trial36.motion, run.times, setup.chain)
     local = run.states[:, [m.coordinates.index(c) for c in sim.HANDLE_COORDINATES[:3]]]
     lab = samples.points["hand_com"].position + np.einsum("kij,kj->ki", samples.bodies["hand"].rotation, local)

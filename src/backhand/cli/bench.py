@@ -29,10 +29,7 @@ def _bench(args) -> int:
         raise InputError("--repeats", "must be at least 1")
     result: dict = {"backhand_version": __version__, "cpu_count": os.cpu_count()}
     result.update(benchmark.trial_benchmark(repeats=args.repeats, cold=not args.skip_cold))
+    result.update(benchmark.component_timings(args.repeats))
     result.update(benchmark.experiment_timings(args.repeats))
-    result.update(benchmark.stringbed_speedup(args.repeats))
-    if not args.skip_cold:
-        result["experiment_cold_start_s"] = benchmark.cold_start(
-            "from backhand.simulation import experiments as rigs; rigs.stringbed_impact('lm8-57', (0, 0), 25.0)")
     emit(result, args.json)
     return 0

@@ -77,6 +77,11 @@ def layout(geometry: dict[str, float]) -> dict[int, tuple[float, float]]:
     return pos
 
 
+def node_position(geometry: dict[str, float], point: tuple[int, int]) -> tuple[float, float]:
+    """(lateral, longitudinal) position in F, from the pin, of the string particle at ``point``."""
+    return layout(geometry)[LISTING_PARTICLE[point]]
+
+
 def check_geometry(geometry: dict[str, float]) -> None:
     pos = layout(geometry)
     for a, b, _, _ in SPRINGS:

@@ -1,18 +1,20 @@
 """From derived equations to a compiled, cached model module.
 
-The module is Python source (readable, diffable) compiled by numba. It is written to the
-cache folder under a key made of the assembly's name and options, the package version and a
-hash of the package's own source, so that any change to the model code or the package makes a
-new key. Each file ends in a checksum line: a file whose body does not match its checksum, or
-that fails to import, is treated as corrupt and rebuilt, never trusted.
+The module is Python source (readable, diffable) compiled by numba, kept in the model cache
+(:mod:`backhand.mechanics.cache`) under a key that hashes every source shaping it (the assembly
+code, the components, this printer and the integrator template) and the sympy and numba versions.
+The models a first run needs ship their generated source with the package
+(``backhand/generated``, regenerated and compared by a test); the others are derived on
+first use in a child process with a fixed hash seed, so that two builds of one source agree to
+the bit.
 """
 
 from __future__ import annotations
 
-import hashlib
-import importlib.util
+import importlib
 import json
 import os
+import subprocess
 import sys
 from functools import lru_cache
 from pathlib import Path
@@ -20,48 +22,84 @@ from pathlib import Path
 import sympy as sm
 from sympy.printing.pycode import PythonCodePrinter
 
-import backhand
+from backhand.mechanics import cache
 from backhand.mechanics.assembly import Equations
 
 CODEGEN_VERSION = "1"
-_CHECKSUM_PREFIX = "# checksum: "
-_PACKAGE_DIR = Path(backhand.__file__).parent
 
 
-def cache_dir() -> Path:
-    """Where compiled models live: $BACKHAND_CACHE_DIR, else the user cache folder."""
-    root = os.environ.get("BACKHAND_CACHE_DIR")
-    if root:
-        path = Path(root)
-    else:
-        base = os.environ.get("XDG_CACHE_HOME") or (Path.home() / ".cache")
-        path = Path(base) / "backhand"
-    path = path / f"v{backhand.__version__}"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+# The package source that defines models: an edit to any of it makes a new cache key.
+MODEL_SOURCES = ("mechanics/assembly.py", "mechanics/codegen.py", "mechanics/dopri.py", "components", "models")
+SHIPPED = cache.PACKAGE_DIR / "generated"  # generated sources shipped with the package
 
 
-# The package source that defines models: an edit to any of it invalidates every cache entry.
-MODEL_SOURCES = ("mechanics", "components", "models")
+def cache_key(assembly_key: str) -> str:
+    """The model's cache name: its key and a hash of every source that shapes its code."""
+    import numba
+
+    clean = "".join(c if c.isalnum() or c in "-_" else "_" for c in assembly_key)
+    return f"{clean}-{source_hash()}-nb{numba.__version__.replace('.', '')}"
 
 
 @lru_cache(maxsize=1)
 def source_hash() -> str:
-    """A hash of the model-defining source files (MODEL_SOURCES)."""
-    digest = hashlib.sha256(CODEGEN_VERSION.encode())
-    files = []
-    for entry in MODEL_SOURCES:
-        path = _PACKAGE_DIR / entry
-        files += sorted(path.rglob("*.py")) if path.is_dir() else [path] if path.exists() else []
-    for path in files:
-        digest.update(str(path.relative_to(_PACKAGE_DIR)).encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
+    import sympy
+
+    return cache.source_digest(MODEL_SOURCES, CODEGEN_VERSION, sympy.__version__)
 
 
-def cache_key(assembly_key: str) -> str:
-    clean = "".join(c if c.isalnum() or c in "-_" else "_" for c in assembly_key)
-    return f"{clean}-{source_hash()}"
+def shipped_source(assembly_key: str) -> str | None:
+    """The generated source shipped with the package for this model, if it was generated from
+    today's model source (its SOURCE_HASH line says); else None."""
+    path = SHIPPED / f"{assembly_key}.py"
+    if not path.is_file():
+        return None
+    text = path.read_text()
+    return text if f'SOURCE_HASH = "{source_hash()}"' in text else None
+
+
+def generate_in_child(factory) -> str:
+    """Derive and print a model in a fresh interpreter with a fixed hash seed: sympy orders some
+    terms by hash, so this makes every build of the same source the same bytes (and the same
+    floating-point results). Falls back to this process for a factory the child cannot find."""
+    registry = sys.modules.get(factory.__module__)
+    key = next((k for k, f in getattr(registry, "FACTORIES", {}).items() if f is factory), None)
+    if key is None:
+        return generate_source(factory().derive())
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    done = subprocess.run([sys.executable, "-m", "backhand.mechanics.codegen", factory.__module__, key],
+                          env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"deriving {key} failed:\n{done.stderr[-2000:]}")
+    return done.stdout
+
+
+def check_module(module) -> None:
+    """Refuse a cached module that is not a model module of this code generator."""
+    for name in ("COORDINATES", "PARAMETERS", "INPUTS", "OUTPUTS", "EVENTS", "integrate", "evaluate_outputs"):
+        if not hasattr(module, name):
+            raise ImportError(f"not a generated model module (no {name})")
+
+
+def compile_now(key: str, module) -> None:
+    """Compile the module's functions with numba now, saying so, when numba has no cached build
+    of them (a first run): otherwise the first solve would pause for half a minute in silence."""
+    path = Path(module.__file__)
+    if any((path.parent / "__pycache__").glob(f"{path.stem}.*.nbi")):
+        return
+    import numpy as np
+
+    print(f"backhand: compiling {key} with numba (once per version; about half a minute)", file=sys.stderr,
+          flush=True)
+    n, n_in = len(module.COORDINATES), len(module.INPUTS)
+    y = np.full(2 * n, 0.1)
+    p = np.ones(len(module.PARAMETERS))
+    packed = (np.ones(n_in, dtype=np.int64), np.arange(n_in, dtype=np.int64), np.zeros((1, 3)), 0.0, 1.0,
+              np.ones((1, max(n_in, 1))))
+    module.integrate(y, 0.0, 1e-9, p, *packed, 1e-6, 1e-6, 1e-9, 1e-9, 1.0, 0.0,
+                     np.zeros(len(module.EVENTS), dtype=np.bool_), 2)
+    module.evaluate_outputs(np.zeros(1), y[None, :], p, *packed, len(module.OUTPUTS))
+    module.evaluate_derivative(0.0, y, p, *packed)
 
 
 class _Printer(PythonCodePrinter):
@@ -121,11 +159,12 @@ def generate_source(eq: Equations) -> str:
     mass_reduced, forcing_reduced = reduced[: len(mass_entries)], reduced[len(mass_entries):]
 
     out = [
-        f'"""Generated by backhand {backhand.__version__} from assembly {eq.name!r}. Do not edit."""',
+        f'"""Generated by backhand.mechanics.codegen from assembly {eq.name!r}. Do not edit."""',
         "import math",
         "import numpy as np",
         "from numba import njit",
         "",
+        f'SOURCE_HASH = "{source_hash()}"',
         f"N_COORDINATES = {n}",
         f"N_OUTPUTS = {len(eq.outputs)}",
         f"N_EVENTS = {len(eq.events)}",
@@ -137,7 +176,9 @@ def generate_source(eq: Equations) -> str:
         f"EVENTS = {json.dumps(list(eq.events))}",
         "",
         "",
-        "@njit(cache=True, fastmath=True)",  # reassociation and FMA in the big expressions
+        # fastmath: reassociation and FMA in the big expressions; numpy error model: no Python
+        # exceptions from inside compiled code (a bad state shows as a non-finite one instead)
+        '@njit(cache=True, fastmath=True, error_model="numpy")',
         "def model_rhs(t, y, p, x, dy):",
         *_unpack(eq, with_udot=False),
         *_body(subexprs, []),
@@ -160,7 +201,7 @@ def generate_source(eq: Equations) -> str:
         ("model_outputs", "out", [o.expr for o in eq.outputs.values()], True),
     ):
         args = "t, y, p, x, g" if fname == "model_events" else "t, y, p, x, ydot, out"
-        out += ["@njit(cache=True)", f"def {fname}({args}):"]
+        out += ['@njit(cache=True, error_model="numpy")', f"def {fname}({args}):"]
         if exprs_:
             subs_, red_ = sm.cse(exprs_, symbols=sm.numbered_symbols("c"))
             out += _unpack(eq, with_udot=with_udot)
@@ -174,40 +215,6 @@ def generate_source(eq: Equations) -> str:
     return "\n".join(out)
 
 
-def _checksum(body: str) -> str:
-    return hashlib.sha256(body.encode()).hexdigest()
-
-
-def write_module(path: Path, source: str) -> None:
-    body = source if source.endswith("\n") else source + "\n"
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(body + _CHECKSUM_PREFIX + _checksum(body) + "\n")
-    os.replace(tmp, path)  # atomic: a reader never sees half a file
-
-
-def is_intact(path: Path) -> bool:
-    try:
-        text = path.read_text()
-    except OSError:
-        return False
-    head, sep, tail = text.rpartition(_CHECKSUM_PREFIX)
-    return bool(sep) and tail.strip() == _checksum(head)
-
-
-def module_name(path: Path) -> str:
-    return f"backhand_generated_{path.stem.replace('-', '_')}"
-
-
-def import_module(path: Path):
-    name = module_name(path)
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except Exception:
-        del sys.modules[name]
-        raise
-    return module
+if __name__ == "__main__":  # the child of generate_in_child: python -m backhand.mechanics.codegen MODULE KEY
+    registry = importlib.import_module(sys.argv[1])
+    sys.stdout.write(generate_source(registry.FACTORIES[sys.argv[2]]().derive()))

@@ -57,7 +57,7 @@ STATUS_STEP_TOO_SMALL = -2
 STATUS_NOT_FINITE = -3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quintic(w):
     """The smooth step 6w^5 - 15w^4 + 10w^3 (Yeadon, 1984), clamped to [0, 1]."""
     if w <= 0.0:
@@ -67,7 +67,7 @@ def quintic(w):
     return w * w * w * (10.0 + w * (-15.0 + 6.0 * w))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ramp_value(t, start, end, kind):
     w = (t - start) / (end - start)
     if kind == RAMP_QUINTIC_UP:
@@ -77,7 +77,7 @@ def ramp_value(t, start, end, kind):
     return min(1.0, max(0.0, 1.0 - w))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate_inputs(t, input_kind, input_index, ramps, table_t0, table_dt, table, x):
     n_rows = table.shape[0]
     s = (t - table_t0) / table_dt
@@ -98,7 +98,7 @@ def evaluate_inputs(t, input_kind, input_index, ramps, table_t0, table_dt, table
             x[i] = table[row, j] + frac * (table[row + 1, j] - table[row, j])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def solve_spd(a, b):
     """Solve a x = b in place (b becomes x) for a small symmetric positive-definite matrix.
 
@@ -128,19 +128,19 @@ def solve_spd(a, b):
         b[i] = s / a[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _derivative(t, y, p, inputs, x, dy):
     evaluate_inputs(t, inputs[0], inputs[1], inputs[2], inputs[3][0], inputs[3][1], inputs[4], x)
     model_rhs(t, y, p, x, dy)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense(theta, r1, r2, r3, r4, r5, out):
     for i in range(out.shape[0]):
         out[i] = r1[i] + theta * (r2[i] + (1.0 - theta) * (r3[i] + theta * (r4[i] + (1.0 - theta) * r5[i])))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")  # nogil: a batch runs one integration per thread
 def integrate(y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_dt, table,
               rtol, atol, h_initial, h_max, sample_dt, sample_origin, event_mask, max_steps):
     """Integrate from t0 to t_end, or until an enabled event fires.
@@ -289,7 +289,7 @@ def integrate(y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_
     return status, t, y, sample_times, samples, n_samples, n_rhs, event_index
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def evaluate_outputs(times, states, p, input_kind, input_index, ramps, table_t0, table_dt, table, n_outputs):
     """The model's named outputs at each sampled state (accelerations included)."""
     n = states.shape[1]
@@ -305,7 +305,7 @@ def evaluate_outputs(times, states, p, input_kind, input_index, ramps, table_t0,
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate_derivative(t, y, p, input_kind, input_index, ramps, table_t0, table_dt, table):
     """The state derivative at one point (for linearisation and static solves)."""
     x = np.zeros(input_kind.shape[0])

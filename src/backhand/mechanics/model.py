@@ -1,13 +1,14 @@
-"""Compiled models and runs: the fast path.
+"""Compiled models: the fast path.
 
 :func:`compile_assembly` turns an assembly factory into a :class:`Model` (derived once, code
-generated, numba-compiled and cached on disk). A model is immutable; a run takes a parameter
-mapping, an initial state and an :class:`InputPlan`, and returns a :class:`Run` holding sampled
-states. Parameters are run-time values: changing them never recompiles.
+generated, numba-compiled and cached on disk). A model is immutable; its inputs are described by
+an :class:`InputPlan`; runs are prepared and solved by :mod:`backhand.mechanics.problem`.
+Parameters are run-time values: changing them never recompiles.
 """
 
 from __future__ import annotations
 
+import difflib
 import logging
 import sys
 import time
@@ -18,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
-from backhand.mechanics import codegen
+from backhand.mechanics import cache, codegen
 from backhand.mechanics.assembly import Assembly
 
 log = logging.getLogger(__name__)
@@ -38,7 +39,8 @@ class Ramp:
 @dataclass
 class InputPlan:
     """How each time-varying input is produced: a ramp, a constant, or a column sampled on a
-    uniform time grid (``grid_t0`` + k ``grid_dt``)."""
+    uniform time grid (``grid_t0`` + k ``grid_dt``). Every input of the model must be given, and
+    only inputs of the model: :meth:`arrays` refuses a missing or unknown name."""
 
     ramps: dict[str, Ramp] = field(default_factory=dict)
     constants: dict[str, float] = field(default_factory=dict)
@@ -46,7 +48,18 @@ class InputPlan:
     grid_t0: float = 0.0
     grid_dt: float = 1.0
 
+    def names(self) -> set[str]:
+        return set(self.ramps) | set(self.constants) | set(self.columns)
+
     def arrays(self, names: list[str]):
+        given = self.names()
+        missing = [name for name in names if name not in given]
+        unknown = sorted(given - set(names))
+        if missing:
+            raise InputError(missing[0], "this model input is not given", "add it to the InputPlan (ramp, constant "
+                             "or column)")
+        if unknown:
+            raise InputError(unknown[0], "not an input of this model", f"the model's inputs are {', '.join(names)}")
         kind = np.zeros(len(names), dtype=np.int64)
         index = np.zeros(len(names), dtype=np.int64)
         ramps, table_cols = [], []
@@ -56,54 +69,55 @@ class InputPlan:
                 r = self.ramps[name]
                 kind[i], index[i] = 0, len(ramps)
                 ramps.append((r.start, r.end, float(r.kind)))
-            elif name in self.columns:
-                kind[i], index[i] = 1, len(table_cols)
-                table_cols.append(np.asarray(self.columns[name], dtype=float))
             else:
+                column = self.columns[name] if name in self.columns else np.full(n_rows, float(self.constants[name]))
+                if len(column) != n_rows:
+                    raise InputError(name, f"column of {len(column)} rows, others have {n_rows}")
                 kind[i], index[i] = 1, len(table_cols)
-                table_cols.append(np.full(n_rows, float(self.constants.get(name, 0.0))))
+                table_cols.append(np.asarray(column, dtype=float))
         ramp_array = np.array(ramps, dtype=float).reshape(-1, 3) if ramps else np.zeros((1, 3))
         table = np.column_stack(table_cols) if table_cols else np.zeros((1, 1))
-        if table.shape[0] == 1:
-            table = np.ascontiguousarray(table)
         return kind, index, ramp_array, float(self.grid_t0), float(self.grid_dt), np.ascontiguousarray(table)
-
-
-@dataclass
-class Run:
-    """One integration: where it stopped, and the states sampled on the output grid."""
-
-    status: int
-    t: float
-    y: np.ndarray
-    times: np.ndarray
-    states: np.ndarray
-    n_rhs: int
-    event: str | None
 
 
 @dataclass(frozen=True)
 class Model:
-    """A compiled assembly. Holds no run state; safe to share."""
+    """A compiled assembly: names, and the generated module's functions. Holds no run state; safe
+    to share between threads. Integrate it through :mod:`backhand.mechanics.problem`."""
 
     key: str
-    module: object
+    module: object = field(repr=False)
     coordinates: tuple[str, ...]
     parameters: tuple[str, ...]
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
     output_units: tuple[str, ...]
     events: tuple[str, ...]
+    factory: Callable[[], Assembly] = field(repr=False)
+    parameter_index: Mapping[str, int] = field(init=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "parameter_index", {name: i for i, name in enumerate(self.parameters)})
 
     @property
     def n(self) -> int:
         return len(self.coordinates)
 
     def parameter_vector(self, values: Mapping[str, float]) -> np.ndarray:
+        """The run-time parameter vector from values by name: every parameter must be given, and
+        a name the model does not have is refused (a misspelt name would otherwise change nothing)."""
+        unknown = [name for name in values if name not in self.parameter_index]
+        if unknown:
+            raise unknown_name("parameter", unknown[0], self.parameters, self.key)
         missing = [name for name in self.parameters if name not in values]
         if missing:
-            raise InputError(missing[0], f"model {self.key!r} needs this parameter")
+            raise InputError(missing[0], f"model {self.key!r} needs this parameter", "give every model parameter")
         return np.array([float(values[name]) for name in self.parameters])
+
+    def vector_from(self, values: Mapping[str, float]) -> np.ndarray:
+        """The parameter vector from a larger set of values (a whole racket's, say, for a rig that
+        clamps the frame and so has no frame masses): every model parameter must be among them."""
+        return self.parameter_vector({name: values[name] for name in self.parameters if name in values})
 
     def state(self, q: Mapping[str, float] | None = None, u: Mapping[str, float] | None = None) -> np.ndarray:
         """An initial state from coordinate values and speeds by name (others zero)."""
@@ -113,74 +127,68 @@ class Model:
                 raise KeyError(f"{self.key}: no coordinate {name!r}")
         return np.array([q.get(c, 0.0) for c in self.coordinates] + [u.get(c, 0.0) for c in self.coordinates])
 
-    def run(self, p: np.ndarray, y0: np.ndarray, t_end: float, plan: InputPlan, *, t0: float = 0.0,
-            rtol: float = 1e-7, atol: float = 1e-8, sample_dt: float = 5e-5, sample_origin: float | None = None,
-            h_initial: float = 1e-6, h_max: float = 1e-3, events: tuple[str, ...] = (),
-            max_steps: int = 2_000_000) -> Run:
-        """Integrate from ``t0`` to ``t_end`` (or an enabled event). Samples: the initial state,
-        then the grid ``sample_origin + k*sample_dt`` (default origin: t0)."""
-        mask = np.array([name in events for name in self.events], dtype=np.bool_)
-        status, t, y, ts, ys, n_samples, n_rhs, ev = self.module.integrate(
-            np.asarray(y0, float), float(t0), float(t_end), np.asarray(p, float), *plan.arrays(list(self.inputs)),
-            float(rtol), float(atol), float(h_initial), float(h_max), float(sample_dt),
-            float(t0 if sample_origin is None else sample_origin), mask, int(max_steps))
-        if status < 0:
-            raise RuntimeError(f"{self.key}: integration failed at t={t:.6g} s (status {status})")
-        return Run(int(status), float(t), y.copy(), ts[:n_samples].copy(), ys[:n_samples].copy(), int(n_rhs),
-                   self.events[ev] if ev >= 0 else None)
+    def derivative(self, p: np.ndarray, y: np.ndarray, inputs: tuple, t: float = 0.0) -> np.ndarray:
+        """The state derivative at one point; ``inputs`` are packed (``InputPlan.arrays``)."""
+        return self.module.evaluate_derivative(float(t), np.asarray(y, float), np.asarray(p, float), *inputs)
 
-    def derivative(self, p: np.ndarray, y: np.ndarray, plan: InputPlan, t: float = 0.0) -> np.ndarray:
-        return self.module.evaluate_derivative(float(t), np.asarray(y, float), np.asarray(p, float),
-                                               *plan.arrays(list(self.inputs)))
-
-    def output_frame(self, times: np.ndarray, states: np.ndarray, p: np.ndarray, plan: InputPlan) -> pd.DataFrame:
-        values = self.module.evaluate_outputs(np.asarray(times, float), np.ascontiguousarray(states), p,
-                                              *plan.arrays(list(self.inputs)), len(self.outputs))
+    def output_frame(self, times: np.ndarray, states: np.ndarray, p: np.ndarray, inputs: tuple) -> pd.DataFrame:
+        values = self.module.evaluate_outputs(np.asarray(times, float), np.ascontiguousarray(states),
+                                              np.asarray(p, float), *inputs, len(self.outputs))
         # Units are in the column names and in Model.output_units; no DataFrame.attrs, which
         # pandas deep-copies on every operation.
-        frame = pd.DataFrame(np.column_stack([times, values]), columns=["time_s", *self.outputs])
-        return frame
+        return pd.DataFrame(np.column_stack([times, values]), columns=["time_s", *self.outputs])
+
+
+def unknown_name(kind: str, name: str, known, owner: str) -> InputError:
+    """The refusal of a name that is not one of ``known``, with the closest matches."""
+    close = difflib.get_close_matches(name, list(known), n=3)
+    fix = f"did you mean {', '.join(close)}?" if close else f"{owner} has {len(known)} {kind}s"
+    return InputError(name, f"not a {kind} of {owner}", fix)
 
 
 _LOADED: dict[str, Model] = {}
 
 
 def compile_assembly(key: str, factory: Callable[[], Assembly]) -> Model:
-    """The compiled model for an assembly, from the on-disk cache when it is intact."""
+    """The compiled model for an assembly: from the cache when it is there and intact, else from the
+    source shipped with the package, else derived afresh (in a child process with a fixed hash seed,
+    so that two builds of the same source are the same bytes)."""
     full_key = codegen.cache_key(key)
     if full_key in _LOADED:
         return _LOADED[full_key]
-    path = codegen.cache_dir() / f"{full_key}.py"
-    module = None
-    if codegen.is_intact(path):
-        try:
-            module = codegen.import_module(path)
-        except Exception as exc:  # a broken cache entry is rebuilt, never trusted
-            log.warning("rebuilding corrupt model cache %s: %s", path, exc)
-    elif path.exists():
-        log.warning("rebuilding model cache %s: checksum mismatch", path)
-    if module is None:
+
+    def generate() -> str:
+        shipped = codegen.shipped_source(key)
+        if shipped is not None:
+            return shipped
+        progress(f"deriving the equations of motion of {key} (once per version; about a minute)")
         started = time.perf_counter()
-        equations = derive_equations(key, factory, rebuild=True)
-        codegen.write_module(path, codegen.generate_source(equations))
-        log.info("derived %s in %.1f s", key, time.perf_counter() - started)
-        sys.modules.pop(codegen.module_name(path), None)  # never reuse a stale import
-        module = codegen.import_module(path)
+        source = codegen.generate_in_child(factory)
+        progress(f"derived {key} in {time.perf_counter() - started:.0f} s")
+        return source
+
+    module = cache.load_generated(full_key, generate, codegen.check_module)
     model = Model(key, module, tuple(module.COORDINATES), tuple(module.PARAMETERS), tuple(module.INPUTS),
-                  tuple(module.OUTPUTS), tuple(module.OUTPUT_UNITS), tuple(module.EVENTS))
+                  tuple(module.OUTPUTS), tuple(module.OUTPUT_UNITS), tuple(module.EVENTS), factory)
+    codegen.compile_now(model.key, module)
     _LOADED[full_key] = model
     return model
 
 
-def derive_equations(key: str, factory: Callable[[], Assembly], rebuild: bool = False):
-    """The symbolic equations of an assembly (for the reference path), kept on disk beside the
-    compiled module as a pickle with a checksum; a stale or damaged file is derived again."""
+def progress(message: str) -> None:
+    """One line on standard error: what a long first run is building."""
+    print(f"backhand: {message}", file=sys.stderr, flush=True)
+
+
+def derive_equations(key: str, factory: Callable[[], Assembly]):
+    """The symbolic equations of an assembly (for the reference path), kept in the cache as a
+    pickle with a checksum; a stale or damaged file is derived again."""
     import hashlib
     import pickle
 
-    path = codegen.cache_dir() / f"{codegen.cache_key(key)}.equations.pickle"
+    path = cache.cache_dir() / f"{codegen.cache_key(key)}.equations.pickle"
     digest_path = path.with_suffix(".sha256")
-    if not rebuild and path.exists() and digest_path.exists():
+    if path.exists() and digest_path.exists():
         data = path.read_bytes()
         if hashlib.sha256(data).hexdigest() == digest_path.read_text().strip():
             try:
@@ -189,6 +197,8 @@ def derive_equations(key: str, factory: Callable[[], Assembly], rebuild: bool = 
                 log.warning("re-deriving %s: %s", key, exc)
     equations = factory().derive()
     data = pickle.dumps(equations)
-    path.write_bytes(data)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
     digest_path.write_text(hashlib.sha256(data).hexdigest())
     return equations

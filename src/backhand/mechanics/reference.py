@@ -13,7 +13,16 @@ import sympy as sm
 from scipy.integrate import solve_ivp
 
 from backhand.mechanics.assembly import Equations
-from backhand.mechanics.model import QUINTIC_DOWN, QUINTIC_UP, InputPlan
+from backhand.mechanics.model import QUINTIC_DOWN, QUINTIC_UP, InputPlan, Model, derive_equations
+
+_REFERENCES: dict[str, ReferenceModel] = {}
+
+
+def reference_model(model: Model) -> ReferenceModel:
+    """The reference twin of a compiled model: the same assembly's equations, lambdified."""
+    if model.key not in _REFERENCES:
+        _REFERENCES[model.key] = ReferenceModel(derive_equations(model.key, model.factory))
+    return _REFERENCES[model.key]
 
 
 def _smooth_step(w: float) -> float:
@@ -63,7 +72,7 @@ class ReferenceModel:
         force = np.asarray(self._forcing(q, u, p, x, loads), dtype=float).ravel()
         return np.concatenate([u, np.linalg.solve(mass, force)])
 
-    def run(self, p, y0, t_end, plan: InputPlan, *, rtol=1e-7, atol=1e-8, events=(), max_step=1e-3,
+    def run(self, p, y0, t_end, plan: InputPlan, *, t0=0.0, rtol=1e-7, atol=1e-8, events=(), max_step=1e-3,
             t_eval=None):
         def event_function(name):
             g = self._events[name]
@@ -74,7 +83,7 @@ class ReferenceModel:
             f.direction = -1
             return f
 
-        return solve_ivp(lambda t, y: self.derivative(t, y, p, plan), (0.0, t_end), np.asarray(y0, float),
+        return solve_ivp(lambda t, y: self.derivative(t, y, p, plan), (t0, t_end), np.asarray(y0, float),
                          method="RK45", rtol=rtol, atol=atol, events=[event_function(e) for e in events] or None,
                          max_step=max_step, t_eval=t_eval, dense_output=False)
 

@@ -70,15 +70,16 @@ class ChainParameters:
     forearm_length_m: float = _listing("L7", 0.288)
     wrist_to_hand_com_m: float = _listing("L9", 0.06)
     hand_com_offset_m: float = _listing("L35", 0.03)
-    gravity_m_s2: float = _listing("G", -9.81)
+    gravity_m_s2: float = _listing("G", 9.81)  # magnitude: gravity points along -N3 (the listing: G = -9.81)
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
             if not isinstance(value, int | float) or not math.isfinite(value):
                 raise InputError(f"chain.{f.name}", f"must be a finite number, got {value!r}")
-            may_be_any_sign = f.name in ("gravity_m_s2", "hand_com_offset_m")
-            if not may_be_any_sign and value <= 0:
+            if f.name == "gravity_m_s2" and value < 0:
+                raise InputError("chain.gravity_m_s2", "is the magnitude of gravity", "give 9.81, or 0 for none")
+            if f.name not in ("hand_com_offset_m", "gravity_m_s2") and value <= 0:
                 raise InputError(f"chain.{f.name}", f"must be positive, got {value:g}")
 
     @staticmethod

@@ -10,15 +10,13 @@ treated as corrupt and rebuilt.
 
 from __future__ import annotations
 
-import hashlib
 import sys
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
 import backhand
-from backhand.mechanics import codegen
+from backhand.mechanics import cache, codegen
 from backhand.motion import kane_derivation
 from backhand.motion.chain import LOADED_BODIES, ChainParameters, ChainState
 from backhand.motion.external import ResolvedLoads
@@ -35,15 +33,13 @@ _PARAMETER_FIELDS = {
 }
 
 
+SOURCES = ("motion/kane.py", "motion/kane_derivation.py", "motion/columns.py")  # all that shapes the module
+
+
 def cache_key() -> str:
     import sympy
 
-    digest = hashlib.sha256()
-    for part in (kane_derivation.DERIVATION_VERSION, backhand.__version__, sympy.__version__):
-        digest.update(part.encode())
-    for module in ("kane_derivation.py", "columns.py"):
-        digest.update((Path(__file__).parent / module).read_bytes())
-    return digest.hexdigest()[:16]
+    return "kane-chain-" + cache.source_digest(SOURCES, kane_derivation.DERIVATION_VERSION, sympy.__version__)
 
 
 def generate_source() -> str:
@@ -58,6 +54,7 @@ def generate_source() -> str:
         f'"""Kane joint loads of the prescribed chain, by backhand {backhand.__version__}. Do not edit."""',
         "import numpy",
         "",
+        f'KEY = "{cache_key()}"',
         f"ARGUMENTS = {list(kane_derivation.ARGUMENTS)!r}",
         f"OUTPUTS = {list(kane_derivation.UNKNOWNS)!r}",
         "",
@@ -75,16 +72,18 @@ def generate_source() -> str:
 
 @lru_cache(maxsize=1)
 def compiled():
-    """The generated module, built on first use and cached on disk beside the compiled models
-    (same folder, checksum and atomic write as :mod:`backhand.mechanics.codegen`)."""
-    path = codegen.cache_dir() / f"kane-chain-{cache_key()}.py"
-    if codegen.is_intact(path):
-        try:
-            return _checked(codegen.import_module(path))
-        except Exception:  # corrupt or stale beyond the checksum's reach: rebuild
-            sys.modules.pop(codegen.module_name(path), None)
-    codegen.write_module(path, generate_source())
-    return _checked(codegen.import_module(path))
+    """The generated module: from the model cache, else from the copy shipped with the package
+    (when it was generated from today's sources), else derived now."""
+
+    def generate() -> str:
+        shipped = codegen.SHIPPED / "kane-chain.py"
+        if shipped.is_file() and f'KEY = "{cache_key()}"' in (text := shipped.read_text()):
+            return text
+        print("backhand: deriving the joint loads of the arm (once per version; a few seconds)", file=sys.stderr,
+              flush=True)
+        return generate_source()
+
+    return cache.load_generated(cache_key(), generate, _checked)
 
 
 def _checked(module):
@@ -94,7 +93,9 @@ def _checked(module):
 
 
 def parameter_vector(params: ChainParameters) -> np.ndarray:
-    return np.array([getattr(params, _PARAMETER_FIELDS[n]) for n in kane_derivation.PARAMETERS])
+    # The derivation keeps the listing's signed G (gravity = G N3); the chain holds the magnitude.
+    return np.array([-params.gravity_m_s2 if n == "G" else getattr(params, _PARAMETER_FIELDS[n])
+                     for n in kane_derivation.PARAMETERS])
 
 
 def evaluate(state: ChainState, params: ChainParameters,

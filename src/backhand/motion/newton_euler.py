@@ -21,7 +21,7 @@ def joint_reactions(state: ChainState, params: ChainParameters, loads: dict[str,
     """Force and moment (about the joint centre) that each bone's proximal neighbour exerts on it.
 
     Returns ``{joint: (force (m,3), moment (m,3))}`` in N for "wrist", "elbow", "shoulder"."""
-    g = np.array([0.0, 0.0, params.gravity_m_s2])
+    g = np.array([0.0, 0.0, -params.gravity_m_s2])
     out = {}
     child_force = child_moment = None
     child_joint_position = None

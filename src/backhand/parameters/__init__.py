@@ -59,7 +59,7 @@ class Preset:
             if path not in schema.specs and path not in schema.optional:
                 raise InputError(path, f"no such parameter in a {self.kind} preset",
                                  "run `backhand presets --json` to list the parameter paths")
-            values[path] = schema.specs[path].check(path, value) if path in schema.specs else value
+            values[path] = schema.check(path, value)
             sources[path] = "user override"
         return Preset(self.name, self.kind, values, sources, self.description, self.origin)
 
@@ -123,7 +123,7 @@ def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
             raise InputError(path, f"missing from {kind} preset {name_or_path!s}", "add it to the file")
         checked[path] = spec.check(path, values[path])
     for path, default in schema.optional.items():
-        checked[path] = values.get(path, default)
+        checked[path] = schema.check(path, values[path]) if path in values else default
     unknown = sorted(set(values) - set(checked))
     if unknown:
         raise InputError(unknown[0], f"not a parameter of a {kind} preset", "check the spelling")

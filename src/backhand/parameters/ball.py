@@ -2,27 +2,36 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from backhand.errors import InputError
 from backhand.parameters import Preset, Schema, Spec, load
 
 BALL_SCHEMA = Schema(
     kind="balls",
     specs={
-        "mass_kg": Spec("positive", "kg"),
-        "diameter_m": Spec("positive", "m"),
-        "stiffness_slope_n_m_per_m_s": Spec("real", "N/m per m/s"),
-        "stiffness_intercept_n_m": Spec("real", "N/m"),
-        "damping_slope_ns_m_per_m_s": Spec("real", "Ns/m per m/s"),
-        "damping_intercept_ns_m": Spec("real", "Ns/m"),
-        "valid_speed_min_m_s": Spec("positive", "m/s"),
-        "valid_speed_max_m_s": Spec("positive", "m/s"),
-        "force_ramp_s": Spec("positive", "s"),
+        # Bounds well beyond any ball (ITF: 56.0-59.4 g, 65.4-73.0 mm) and Table 5.9's fits.
+        "mass_kg": Spec("positive", "kg", maximum=1.0),
+        "diameter_m": Spec("positive", "m", maximum=0.5),
+        "stiffness_slope_n_m_per_m_s": Spec("real", "N/m per m/s", minimum=-1e5, maximum=1e5),
+        "stiffness_intercept_n_m": Spec("real", "N/m", minimum=-1e7, maximum=1e7),
+        "damping_slope_ns_m_per_m_s": Spec("real", "Ns/m per m/s", minimum=-1e3, maximum=1e3),
+        "damping_intercept_ns_m": Spec("real", "Ns/m", minimum=-1e4, maximum=1e4),
+        "valid_speed_min_m_s": Spec("positive", "m/s", maximum=100.0),
+        "valid_speed_max_m_s": Spec("positive", "m/s", maximum=100.0),
+        # The ball force is ramped in over this time (listing 0.1 ms, text 0.5 ms): a ramp as long
+        # as a contact (about 4 ms) would change the impact.
+        "force_ramp_s": Spec("positive", "s", maximum=2e-3),
         "fit_data.speed_m_s": Spec("vector", "m/s", length=6),
         "fit_data.stiffness_kn_m": Spec("vector", "kN/m", length=6),
         "fit_data.damping_ns_m": Spec("vector", "Ns/m", length=6),
     },
     optional={"friction_regularisation_m_s": 0.05, "friction_offset_regularisation_m": 1e-4,
               "friction_law": "text"},
+    optional_specs={"friction_regularisation_m_s": Spec("positive", "m/s", maximum=1.0),
+                    "friction_offset_regularisation_m": Spec("positive", "m", maximum=0.01),
+                    "friction_law": Spec("choice", choices=("text", "listing"))},
 )
 
 
@@ -36,8 +45,11 @@ def friction_parameters(ball: Preset) -> dict[str, float]:
             "ball.friction_law": float(FRICTION_LAWS.index(ball["friction_law"]))}
 
 
-def load_ball(name_or_path: str = "pro-penn-titanium") -> Preset:
+def load_ball(name_or_path: str = "pro-penn-titanium", overrides: Mapping[str, Any] | None = None) -> Preset:
+    """A validated ball preset; ``overrides`` maps paths (with or without ``ball.``) to values."""
     preset = load("balls", name_or_path, BALL_SCHEMA)
+    if overrides:
+        preset = preset.with_values({k.removeprefix("ball."): v for k, v in overrides.items()}, BALL_SCHEMA)
     if preset["friction_law"] not in FRICTION_LAWS:
         raise InputError("friction_law", f"unknown {preset['friction_law']!r}",
                          f"choose one of {', '.join(FRICTION_LAWS)}")

@@ -24,7 +24,11 @@ from backhand.parameters import Preset, Schema, Spec, load
 
 RACKETS = ("lm-prestige-57", "lm-prestige-70", "lm8-57", "lm8-75")
 
-_MASS, _LEN, _MOI = Spec("positive", "kg"), Spec("positive", "m"), Spec("positive", "kg m^2")
+# Ranges: generous bounds around real rackets (ITF: at most 0.737 m long; frames 0.2-0.4 kg), so
+# that a typing slip (grams for kilograms, a lost exponent) is refused, not simulated.
+_MASS = Spec("positive", "kg", maximum=1.0)
+_LEN = Spec("positive", "m", maximum=1.0)
+_MOI = Spec("positive", "kg m^2", maximum=0.1)
 RACKET_SCHEMA = Schema(
     kind="rackets",
     specs={
@@ -41,18 +45,21 @@ RACKET_SCHEMA = Schema(
         "frame.head_inertia_transverse_kgm2": _MOI,
         "frame.head_inertia_frontal_kgm2": _MOI,
         "frame.head_inertia_longitudinal_kgm2": _MOI,
-        "frame.out_of_plane_stiffness_nm_rad": Spec("positive", "N m/rad"),
-        "frame.out_of_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad"),
-        "frame.in_plane_stiffness_nm_rad": Spec("positive", "N m/rad"),
-        "frame.in_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad"),
-        "stringbed.node_mass_kg": _MASS,
-        "stringbed.initial_tension_n": Spec("nonnegative", "N"),
-        **{f"stringbed.{n}": Spec("positive", "N/m") for n in BASE_STIFFNESS.values()},
-        **{f"stringbed.{n}": Spec("positive") for n in FRAME_FACTOR.values()},
-        **{f"stringbed.geometry.{n}": Spec("positive", "m") for n in GEOMETRY},
-        "friction.mu_centre": Spec("nonnegative"),
-        "friction.mu_edge": Spec("nonnegative"),
-        "friction.mu_corner": Spec("nonnegative"),
+        # Tables 5.7, 5.8 fit 500-2500 N m/rad and 0.01-0.2 N m s/rad; bounds a decade beyond.
+        "frame.out_of_plane_stiffness_nm_rad": Spec("positive", "N m/rad", maximum=1e6),
+        "frame.out_of_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad", maximum=100.0),
+        "frame.in_plane_stiffness_nm_rad": Spec("positive", "N m/rad", maximum=1e6),
+        "frame.in_plane_damping_nms_rad": Spec("nonnegative", "N m s/rad", maximum=100.0),
+        "stringbed.node_mass_kg": Spec("positive", "kg", maximum=0.1),
+        # Table 5.20: ST0 500-1100 N, stiffnesses 1e4-3e5 N/m, factors 0.3-1.6.
+        "stringbed.initial_tension_n": Spec("nonnegative", "N", maximum=1e4),
+        **{f"stringbed.{n}": Spec("positive", "N/m", maximum=1e8) for n in BASE_STIFFNESS.values()},
+        **{f"stringbed.{n}": Spec("positive", maximum=100.0) for n in FRAME_FACTOR.values()},
+        **{f"stringbed.geometry.{n}": Spec("positive", "m", maximum=0.5) for n in GEOMETRY},
+        # Table 5.11: 0.2-0.4; Coulomb coefficients above 2 are not a string surface.
+        "friction.mu_centre": Spec("nonnegative", maximum=2.0),
+        "friction.mu_edge": Spec("nonnegative", maximum=2.0),
+        "friction.mu_corner": Spec("nonnegative", maximum=2.0),
     },
     optional={
         "reference.unstrung_mass_kg": None, "reference.unstrung_com_from_butt_m": None,
@@ -62,6 +69,17 @@ RACKET_SCHEMA = Schema(
         "reference.brdc_balance_from_butt_m": None, "reference.string_tension_lbs": None,
         "stringbed.pretension_variant": "equation",
         "frame.torque_axes": "listing",
+    },
+    optional_specs={
+        "reference.unstrung_mass_kg": _MASS, "reference.unstrung_com_from_butt_m": _LEN,
+        "reference.unstrung_inertia_transverse_kgm2": _MOI, "reference.unstrung_inertia_frontal_kgm2": _MOI,
+        "reference.unstrung_inertia_longitudinal_kgm2": _MOI, "reference.brdc_mass_kg": _MASS,
+        "reference.brdc_stringbed_stiffness_percent": Spec("positive", "%", maximum=100.0),
+        "reference.brdc_frame_stiffness_percent": Spec("positive", "%", maximum=100.0),
+        "reference.brdc_balance_from_butt_m": _LEN,
+        "reference.string_tension_lbs": Spec("positive", "lbs", maximum=150.0),
+        "stringbed.pretension_variant": Spec("choice", choices=("equation", "listing")),
+        "frame.torque_axes": Spec("choice", choices=("listing", "joint")),
     },
 )
 PRETENSION_VARIANTS = ("equation", "listing")
@@ -95,11 +113,30 @@ def _check_physical(racket: Preset) -> None:
 
 def load_racket(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> Preset:
     """A validated racket preset; ``overrides`` maps paths (with or without ``racket.``) to values."""
-    racket = load("rackets", name_or_path, RACKET_SCHEMA)
+    return racket_with(load("rackets", name_or_path, RACKET_SCHEMA), overrides)
+
+
+def racket_with(racket: Preset, overrides: Mapping[str, Any] | None) -> Preset:
+    """A racket preset with some values replaced, validated as the file's own (no file read)."""
     if overrides:
         racket = racket.with_values({k.removeprefix("racket."): v for k, v in overrides.items()}, RACKET_SCHEMA)
     _check_physical(racket)
     return racket
+
+
+def split_overrides(overrides: Mapping[str, Any] | None) -> tuple[dict, dict]:
+    """Equipment overrides by path into the racket's (``racket.*``) and the ball's (``ball.*``)."""
+    racket, ball = {}, {}
+    for path, value in (overrides or {}).items():
+        head, _, rest = path.partition(".")
+        if head == "racket" and rest:
+            racket[rest] = value
+        elif head == "ball" and rest:
+            ball[rest] = value
+        else:
+            raise InputError(path, "not a parameter of this experiment",
+                             "give racket.* or ball.* paths; `backhand parameters --json` lists them")
+    return racket, ball
 
 
 def racket_parameters(racket: Preset) -> dict[str, float]:

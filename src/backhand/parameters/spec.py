@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from backhand.errors import InputError
@@ -21,6 +21,22 @@ class Spec:
     choices: tuple[str, ...] = ()
     length: int = 0
     description: str = ""
+    maximum: float = math.inf  # physical upper bound (inclusive), generous enough for any real case
+    minimum: float = -math.inf  # lower bound for "real" numbers
+
+    @property
+    def range(self) -> list | None:
+        """The allowed values, as ``backhand parameters`` lists them."""
+        if self.kind == "choice":
+            return list(self.choices)
+        if self.kind == "bool":
+            return [False, True]
+        low = {"positive": 0.0, "nonnegative": 0.0, "fraction": 0.0}.get(self.kind, self.minimum)
+        high = 1.0 if self.kind == "fraction" else self.maximum
+        return [None if math.isinf(low) else low, None if math.isinf(high) else high]
+
+    def with_bounds(self, minimum: float = -math.inf, maximum: float = math.inf) -> Spec:
+        return replace(self, minimum=minimum, maximum=maximum)
 
     def check(self, path: str, value: Any) -> Any:
         if self.kind == "choice":
@@ -49,6 +65,11 @@ class Spec:
             raise InputError(path, f"must not be negative{self._unit()}, got {value:g}")
         if kind == "fraction" and not 0 <= value <= 1:
             raise InputError(path, f"must lie between 0 and 1, got {value:g}")
+        if not self.minimum <= value <= self.maximum:
+            low, high = self.range
+            raise InputError(path, f"{value:g}{self._unit()} is outside the physical range",
+                             f"give a value in [{'-inf' if low is None else f'{low:g}'}, "
+                             f"{'inf' if high is None else f'{high:g}'}]")
         return value
 
     def _unit(self) -> str:
@@ -62,3 +83,12 @@ class Schema:
     kind: str
     specs: Mapping[str, Spec]
     optional: Mapping[str, Any] = field(default_factory=dict)  # path -> default value
+    optional_specs: Mapping[str, Spec] = field(default_factory=dict)  # how an optional value is checked
+
+    def spec(self, path: str) -> Spec | None:
+        return self.specs.get(path) or self.optional_specs.get(path)
+
+    def check(self, path: str, value: Any) -> Any:
+        """A value for ``path`` validated by its spec (optional paths too, when they have one)."""
+        spec = self.spec(path)
+        return spec.check(path, value) if spec else value

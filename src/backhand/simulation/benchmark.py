@@ -1,8 +1,9 @@
-"""Timing of a full trial for ``backhand bench``: the fast path against the reference path.
+"""``backhand bench``: wall times of the fast path, and its speed-ups, measured side by side in one run.
 
-The reference path integrates the same racket and wobbling-mass equations with
-``sympy.lambdify`` and scipy's ``solve_ivp`` (RK45) at the same tolerances; kinematics and joint
-loads are shared, so the ratio measures the integration of the free bodies.
+Warm times are medians over repeated runs after a first run that loads the compiled models; the
+cold start runs the README's main command in a child process with an empty model cache. The
+reference path integrates the same equations with ``sympy.lambdify`` and scipy's ``solve_ivp``
+(RK45) at the same tolerances, through the same :func:`~backhand.mechanics.problem.solve`.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ import tempfile
 import time
 from collections.abc import Callable
 
-from backhand.mechanics.model import derive_equations
-from backhand.mechanics.reference import ReferenceModel
-from backhand.models.backhand import FACTORIES
-from backhand.motion.chain import chain_state_from_motion
+import numpy as np
+
+from backhand.mechanics.problem import solve
+from backhand.simulation import experiments
 from backhand.simulation import trial as sim
 
 TRIAL = 36
@@ -35,92 +36,66 @@ def _median_wall(fn: Callable[[], object], repeats: int) -> float:
 
 
 def experiment_timings(repeats: int = 5) -> dict[str, float]:
-    from backhand.simulation import experiments as rigs
-
     cases = {
-        "plate": lambda: rigs.plate(25.0),
-        "frame_modes_linear": lambda: rigs.frame_linear_modes("lm8-57"),
-        "frame_modes_hammer": lambda: rigs.hammer_test("lm8-57", "out_of_plane"),
-        "stringbed": lambda: rigs.stringbed_impact("lm-prestige-57", (0, 0), 25.0),
-        "static": lambda: rigs.static_load("lm8-57", (0, 0), 10.74),
-        "oblique": lambda: rigs.stringbed_impact("lm8-57", (0, 0), 28.9, 20.0),
+        "plate": lambda: experiments.plate(25.0),
+        "frame_modes_linear": lambda: experiments.frame_linear_modes("lm8-57"),
+        "frame_modes_hammer": lambda: experiments.hammer_test("lm8-57", "out_of_plane"),
+        "stringbed": lambda: experiments.stringbed_impact("lm-prestige-57", (0, 0), 25.0),
+        "static": lambda: experiments.static_load("lm8-57", (0, 0), 10.74),
+        "oblique": lambda: experiments.stringbed_impact("lm8-57", (0, 0), 28.9, 20.0),
     }
     return {f"experiment_{name}_wall_s": _median_wall(fn, repeats) for name, fn in cases.items()}
 
 
-def stringbed_speedup(repeats: int = 5) -> dict[str, float]:
-    """The same clamped-racket impact through the compiled path and the reference path."""
-    import numpy as np
-
-    from backhand.mechanics.reference import ReferenceModel
-    from backhand.models.rigs import FACTORIES, model
-    from backhand.parameters.ball import load_ball
-    from backhand.simulation.experiments import _ball_parameters, _node_position, _racket_setup
-
-    racket, params = _racket_setup("lm-prestige-57", None, (0, 0))
-    ball = load_ball()
-    ball_params, plan = _ball_parameters(ball, 25.0, None)
-    params.update(ball_params)
-    plan.constants["gravity.z"] = -9.81
-    m = model("racket-clamped")
-    p = m.parameter_vector(params)
-    x, z = _node_position(racket, (0, 0))
-    y0 = m.state(q={"ball.x": x, "ball.z": z}, u={"ball.y": -25.0})
-    kwargs = dict(rtol=1e-7, atol=1e-8, events=("ball_leaves_0_0",))
-    fast = _median_wall(lambda: m.run(p, y0, 0.02, plan, **kwargs), repeats)
-    reference = ReferenceModel(FACTORIES["racket-clamped"]().derive())
+def component_timings(repeats: int = 5, batch_size: int = 64) -> dict:
+    """The clamped LM 8 (57 lbs), centre, 30 m/s: one impact through the public API, the same
+    impact solved again from its prepared problem, the reference path, and a batch of impacts
+    with different stringbed values against as many single calls."""
+    single = _median_wall(lambda: experiments.stringbed_impact("lm8-57", (0, 0), 30.0), repeats)
+    impact = experiments.prepare_stringbed_impact("lm8-57", (0, 0), 30.0)
+    resolve = _median_wall(lambda: solve(impact.problem), repeats)
     started = time.perf_counter()
-    slow_run = reference.run(p, y0, 0.02, plan, **kwargs)
-    slow = time.perf_counter() - started
-    fast_run = m.run(p, y0, 0.02, plan, **kwargs)
-    agree = bool(np.isclose(fast_run.t, slow_run.t_events[0][0], rtol=1e-4))
-    return {"stringbed_fast_wall_s": fast, "stringbed_reference_wall_s": slow,
-            "stringbed_speedup": slow / fast, "stringbed_paths_agree": agree}
+    reference = solve(impact.problem, "reference")
+    reference_wall = time.perf_counter() - started
+    compiled = solve(impact.problem)
+    tensions = np.linspace(600.0, 900.0, batch_size)
+    overrides = [{"stringbed.initial_tension_n": float(t)} for t in tensions]
+    experiments.stringbed_impact_batch(impact, overrides[:2])  # threads warm
+    started = time.perf_counter()
+    batch = experiments.stringbed_impact_batch(impact, overrides)
+    batch_wall = time.perf_counter() - started
+    started = time.perf_counter()
+    singles = [impact.with_racket(o) for o in overrides]
+    singles = [s.summarise(solve(s.problem)) for s in singles]
+    singles_wall = time.perf_counter() - started
+    agree = all(abs(a["cor"] - b["cor"]) < 1e-12 for a, b in zip(batch, singles, strict=True))
+    return {"component_impact_wall_s": single, "component_resolve_wall_s": resolve,
+            "component_reference_wall_s": reference_wall, "component_speedup": reference_wall / resolve,
+            "component_paths_agree": bool(abs(compiled.t_final - reference.t_final) < 1e-6),
+            "batch_size": batch_size, "batch_wall_s": batch_wall, "single_calls_wall_s": singles_wall,
+            "batch_speedup": singles_wall / batch_wall, "batch_matches_single_calls": agree}
 
 
-def cold_start(module_code: str) -> float:
-    """Seconds for a fresh process, with an empty model cache, to run ``module_code``."""
-    with tempfile.TemporaryDirectory() as cache:
+def cold_start(command: list[str]) -> float:
+    """Seconds for a fresh process, with an empty model cache, to run ``command``."""
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
         env = dict(os.environ, BACKHAND_CACHE_DIR=cache)
         started = time.perf_counter()
-        subprocess.run([sys.executable, "-c", module_code], check=True, env=env, capture_output=True)
+        subprocess.run(command + ["--out", out], check=True, env=env, capture_output=True)
         return time.perf_counter() - started
 
 
-def _reference_racket_and_tissue(setup: sim.Setup) -> float:
+def _reference_integration(setup: sim.Setup) -> float:
     """Seconds for the reference path to integrate the racket group (both phases) and both
     wobbling masses over the trial."""
-    chain = chain_state_from_motion(setup.trial.motion, sim._grid(setup.end_s), setup.chain)
-    problem = sim.racket_problem(setup, chain)
-    racket = ReferenceModel(derive_equations("backhand-racket", FACTORIES["backhand-racket"]))
-    tissue = ReferenceModel(derive_equations("backhand-wobbling-mass", FACTORIES["backhand-wobbling-mass"]))
-    m = problem.model
-    p = m.parameter_vector(problem.values)
+    chain = sim.chain_state_from_motion(setup.trial.motion, sim._grid(setup.end_s), setup.chain)
+    racket = sim.racket_problem(setup, chain).problem
+    tissue = [sim.wobbling_problem(setup, chain, s) for s in ("upper_arm", "forearm")]
+    solve(racket, "reference")  # derive (or load) the reference equations outside the timing
     started = time.perf_counter()
-    contact = racket.run(p, problem.y0, setup.end_s, problem.plan, rtol=setup.rtol, atol=setup.atol,
-                         events=(problem.event,))
-    if contact.t_events and len(contact.t_events[0]):
-        p_free = p.copy()
-        p_free[m.parameters.index("ball.in_contact")] = 0.0
-        t_event = contact.t_events[0][0]
-        racket.run(p_free, contact.y_events[0][0], setup.end_s - t_event,
-                   _shifted(problem.plan, t_event), rtol=setup.rtol, atol=setup.atol)
-    for segment in ("upper_arm", "forearm"):
-        body = chain.bodies[segment]
-        plan = sim.InputPlan(columns=sim.base_inputs(body, body.origin), grid_t0=0.0, grid_dt=sim.INPUT_DT)
-        length = {"upper_arm": setup.chain.upper_arm_length_m, "forearm": setup.chain.forearm_length_m}[segment]
-        tm = sim.model("backhand-wobbling-mass")
-        values = {f"wobbling.{k}": v for k, v in setup.wobbling[segment].items()} | {"wobbling.length_m": length}
-        y0 = tm.state({"wobbling.end_x": 1e-5, "wobbling.end_y": 1e-5, "wobbling.end_z": 1e-5})
-        tissue.run(tm.parameter_vector(values), y0, setup.end_s, plan, rtol=setup.rtol, atol=setup.atol * 1e-3)
+    for problem in (racket, *tissue):
+        solve(problem, "reference")
     return time.perf_counter() - started
-
-
-def _shifted(plan: sim.InputPlan, t0: float) -> sim.InputPlan:
-    """The same inputs with time measured from ``t0`` (the reference integrator starts at 0)."""
-    ramps = {name: sim.Ramp(r.start - t0, r.end - t0, r.kind) for name, r in plan.ramps.items()}
-    return sim.InputPlan(ramps=ramps, constants=dict(plan.constants), columns=plan.columns,
-                         grid_t0=plan.grid_t0 - t0, grid_dt=plan.grid_dt)
 
 
 def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
@@ -133,9 +108,12 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
         walls.append(time.perf_counter() - started)
         integration.append(result.timings["racket_s"] + result.timings["wobbling_s"])
     wall, fast_integration = statistics.median(walls), statistics.median(integration)
-    reference_integration = _reference_racket_and_tissue(setup)
+    reference_integration = _reference_integration(setup)
     # Kinematics and joint loads are the same code on both paths: add them to the reference.
     reference = reference_integration + (wall - fast_integration)
+    tight = sim.simulate(sim.prepare(TRIAL, rtol=setup.rtol / 10, atol=setup.atol / 10)).summary
+    peaks = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "peak_grip_hypothenar_n", "peak_grip_thenar_n")
+    accuracy = max(abs(result.summary[k] - tight[k]) / abs(tight[k]) for k in peaks) * 100
     out = {
         "trial": TRIAL,
         "trial_wall_s": wall,
@@ -145,10 +123,9 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
         "reference_integration_wall_s": reference_integration,
         "integration_speedup": reference_integration / fast_integration,
         "trial_simulated_ms": setup.end_s * 1e3,
+        "real_time_factor": (setup.end_s) / wall,
+        "peak_change_10x_tighter_percent": accuracy,
     }
-    if cold:
-        out["cold_start_s"] = cold_start("from backhand.simulation.trial import simulate_trial; simulate_trial(36)")
-    else:
-        out["cold_start_s"] = float("nan")
+    out["cold_start_s"] = cold_start([sys.executable, "-m", "backhand.cli", "simulate", "--trial", str(TRIAL)]) \
+        if cold else None
     return out
-

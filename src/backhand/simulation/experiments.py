@@ -8,147 +8,206 @@ more than a number, a pandas DataFrame of the time series under the key ``"trace
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from backhand.components.frame import frame_parameters
-from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
+from backhand.components.stringbed import GEOMETRY, POINTS, friction_region, node_position
 from backhand.errors import InputError
 from backhand.mechanics.model import InputPlan, Ramp
+from backhand.mechanics.problem import Phase, Problem, Settings, Solution, solve, solve_batch
 from backhand.models.rigs import model
+from backhand.parameters import Preset
 from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
-from backhand.parameters.racket import friction_coefficient, load_racket, racket_parameters
+from backhand.parameters.racket import (
+    friction_coefficient,
+    load_racket,
+    racket_parameters,
+    racket_with,
+    split_overrides,
+)
 
-GRAVITY = 9.81
+GRAVITY_M_S2 = 9.81  # magnitude; every model takes gravity as an input vector, pointing down
+
+
+def gravity(down: str = "z") -> dict[str, float]:
+    """Gravity inputs (base components) for a rig whose -``down`` axis points down."""
+    return {f"gravity.{a}": (-GRAVITY_M_S2 if a == down else 0.0) for a in "xyz"}
 
 
 def _check_speed(speed: float) -> float:
-    if not math.isfinite(speed) or speed <= 0:
-        raise InputError("--speed", f"must be a positive speed in m/s, got {speed:g}")
+    if not math.isfinite(speed) or not 0 < speed <= 100:
+        raise InputError("--speed", f"{speed:g} m/s is not an impact speed", "give a speed in (0, 100] m/s")
     return float(speed)
 
 
-def _ball_parameters(ball, normal_speed: float, ramp_s: float | None) -> tuple[dict, InputPlan]:
+def _ball_values(ball, normal_speed: float) -> tuple[dict, InputPlan]:
     k, c = contact_coefficients(ball, normal_speed)
     params = {"ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
               "ball.in_contact": 1.0, "ball.contact_couple_on_head": 0.0, **friction_parameters(ball)}
-    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, ramp_s or ball["force_ramp_s"])})
+    plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, ball["force_ramp_s"])})
     return params, plan
 
 
-def _contact_then_flight(m, p_values: dict, y0, plan, event: str, rtol: float, atol: float,
-                         t_contact_max: float = 0.02, sample_dt: float = 1e-5):
-    """Integrate until the ball leaves (the event), sampling the contact phase."""
-    p = m.parameter_vector(p_values)
-    run = m.run(p, y0, t_contact_max, plan, rtol=rtol, atol=atol, sample_dt=sample_dt, events=(event,))
-    if run.event != event:
-        raise RuntimeError(f"the ball had not left the strings after {t_contact_max * 1e3:g} ms")
-    times = np.append(run.times, run.t)
-    states = np.vstack([run.states, run.y])
-    trace = m.output_frame(times, states, p, plan)
-    return run, trace
+def _contact(m, values: dict, y0, plan: InputPlan, event: str, rtol: float, atol: float, t_contact_max: float = 0.02,
+             sample_dt: float = 1e-5) -> Problem:
+    """The ball on a surface until it leaves (the event), sampled through the contact."""
+    return Problem(m, m.vector_from(values), y0, plan, t_contact_max,
+                   phases=(Phase("contact", until=event, must_end_by_event=True),),
+                   settings=Settings(rtol=rtol, atol=atol, sample_dt=sample_dt))
 
 
 def plate(speed: float, ball_name: str = "pro-penn-titanium", *, damping: bool = True, ramp_s: float | None = None,
           rtol: float = 1e-9, atol: float = 1e-12) -> dict:
     """A ball fired normally at a rigid force plate (5.5.2)."""
     speed = _check_speed(speed)
-    ball = load_ball(ball_name)
+    ball = load_ball(ball_name, {"force_ramp_s": ramp_s} if ramp_s else None)
     m = model("plate")
-    params, plan = _ball_parameters(ball, speed, ramp_s)
+    values, plan = _ball_values(ball, speed)
     if not damping:
-        params["ball.contact_damping_ns_m"] = 0.0
-    plan.constants["gravity.z"] = -GRAVITY
-    run, trace = _contact_then_flight(m, params, m.state(u={"ball.x": -speed}), plan, "ball_leaves", rtol, atol)
+        values["ball.contact_damping_ns_m"] = 0.0
+    plan.constants.update(gravity("z"))
+    solution = solve(_contact(m, values, m.state(u={"ball.x": -speed}), plan, "ball_leaves", rtol, atol))
+    trace = solution.outputs()
     return {
         "speed_in_m_s": speed,
-        "contact_time_ms": run.t * 1e3,
-        "cor": float(run.y[m.n + m.coordinates.index("ball.x")] / speed),
+        "contact_time_ms": solution.t_final * 1e3,
+        "cor": float(solution.final_state[m.n + m.coordinates.index("ball.x")] / speed),
         "peak_force_n": float(trace["ball_force_n"].max()),
-        "stiffness_n_m": params["ball.contact_stiffness_n_m"],
-        "damping_ns_m": params["ball.contact_damping_ns_m"],
+        "stiffness_n_m": values["ball.contact_stiffness_n_m"],
+        "damping_ns_m": values["ball.contact_damping_ns_m"],
         "speed_within_fitted_range": speed_in_fitted_range(ball, speed),
         "trace": trace[["time_s", "ball_force_n", "ball_penetration_m"]],
     }
 
 
-def _racket_setup(racket_name: str, overrides: dict | None, point: tuple[int, int]):
-    racket = load_racket(racket_name, overrides)
-    params = racket_parameters(racket)
+def racket_values(racket, point: tuple[int, int]) -> dict[str, float]:
+    """Run-time values of a racket struck at one stringbed point."""
+    values = racket_parameters(racket)
     for r, c in POINTS:
-        params[f"ball.target.{r}_{c}"] = 1.0 if (r, c) == point else 0.0
-        params[f"ball.friction_mu.{r}_{c}"] = friction_coefficient(racket, friction_region((r, c)))
-    params["ball.face"] = 1.0
-    return racket, params
+        values[f"ball.target.{r}_{c}"] = 1.0 if (r, c) == point else 0.0
+        values[f"ball.friction_mu.{r}_{c}"] = friction_coefficient(racket, friction_region((r, c)))
+    values["ball.face"] = 1.0
+    return values
 
 
 def _node_position(racket, point) -> tuple[float, float]:
-    pos = layout({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY})
-    return pos[LISTING_PARTICLE[point]]
+    return node_position({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY}, point)
 
 
-def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, angle_deg: float = 0.0,
-                     plane: str = "longitudinal", *, ball_name: str = "pro-penn-titanium",
-                     overrides: dict | None = None, hold: str = "clamped", friction: bool = True,
-                     ramp_s: float | None = None, rtol: float = 1e-9, atol: float = 1e-12) -> dict:
+@dataclass(frozen=True)
+class StringbedImpact:
+    """A prepared stringbed impact: the problem and what its summary needs. Solving it again with
+    other racket values (:meth:`with_racket`) reads no file."""
+
+    problem: Problem
+    racket: Preset
+    ball: Preset
+    point: tuple[int, int]
+    speed: float
+    angle_deg: float
+    plane: str
+
+    @property
+    def normal_speed(self) -> float:
+        return self.speed * math.cos(math.radians(self.angle_deg))
+
+    def with_racket(self, overrides: dict) -> StringbedImpact:
+        """The same impact with racket preset values changed (paths as in the preset, validated)."""
+        racket = racket_with(self.racket, overrides)
+        values = racket_values(racket, self.point)
+        return replace(self, problem=self.problem.with_parameters(
+            {k: v for k, v in values.items() if k in self.problem.model.parameter_index}), racket=racket)
+
+    def summarise(self, solution: Solution) -> dict:
+        m = self.problem.model
+        i = m.n + m.coordinates.index("ball.x")
+        v = solution.final_state[i:i + 3]
+        v_tangent = v[2] if self.plane == "longitudinal" else v[0]
+        tag = f"{self.point[0]}_{self.point[1]}"
+        trace = solution.outputs()
+        deflection = trace[f"string_deflection_{tag}_m"]
+        return {
+            "racket": self.racket.name, "point": list(self.point), "speed_in_m_s": self.speed,
+            "angle_deg": self.angle_deg, "contact_time_ms": solution.t_final * 1e3,
+            "cor": float(v[1] / self.normal_speed),
+            "peak_deflection_mm": float(np.max(np.abs(deflection)) * 1e3),
+            "peak_force_n": float(trace[f"ball_force_{tag}_n"].max()),
+            "speed_out_m_s": float(np.linalg.norm(v)),
+            "rebound_angle_deg": float(math.degrees(math.atan2(v_tangent, v[1]))),
+            "speed_within_fitted_range": speed_in_fitted_range(self.ball, self.normal_speed),
+            "trace": pd.DataFrame({"time_s": trace["time_s"], "ball_force_n": trace[f"ball_force_{tag}_n"],
+                                   "string_deflection_m": deflection}),
+        }
+
+
+def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, angle_deg: float = 0.0,
+                             plane: str = "longitudinal", *, ball_name: str = "pro-penn-titanium",
+                             overrides: dict | None = None, hold: str = "clamped", friction: bool = True,
+                             rtol: float = 1e-9, atol: float = 1e-12) -> StringbedImpact:
     """A ball fired at one of the nine stringbed points of the clamped racket (5.5.2, 5.6.2).
 
     ``angle_deg`` is measured from the stringbed normal, tilted towards the tip (plane
     'longitudinal', positive towards the tip) or across the face (plane 'lateral', positive
-    towards column +1). The racket stands upright (tip up) in the rig."""
+    towards column +1). The racket stands upright (tip up) in the rig. ``overrides`` maps
+    parameter paths (``racket.*`` and ``ball.*``, as ``backhand parameters`` lists them) to values."""
     speed = _check_speed(speed)
-    if not -80 <= angle_deg <= 80:
+    if not (math.isfinite(angle_deg) and -80 <= angle_deg <= 80):
         raise InputError("--angle", f"{angle_deg:g} degrees is not an impact angle", "give -80 to 80 degrees")
     if plane not in ("longitudinal", "lateral"):
         raise InputError("--plane", f"unknown plane {plane!r}", "choose longitudinal or lateral")
-    ball = load_ball(ball_name)
-    racket, params = _racket_setup(racket_name, overrides, point)
-    theta = math.radians(angle_deg)
-    normal_speed = speed * math.cos(theta)
-    ball_params, plan = _ball_parameters(ball, normal_speed, ramp_s)
-    params.update(ball_params)
+    if hold not in ("clamped", "handle"):
+        raise InputError("--hold", f"unknown hold {hold!r}", "choose clamped or handle")
+    racket_overrides, ball_overrides = split_overrides(overrides)
+    racket = load_racket(racket_name, racket_overrides)
+    ball = load_ball(ball_name, ball_overrides)
+    impact = StringbedImpact(None, racket, ball, point, speed, angle_deg, plane)  # type: ignore[arg-type]
+    values = racket_values(racket, point)
+    ball_values, plan = _ball_values(ball, impact.normal_speed)
+    values.update(ball_values)
     if not friction:
-        params.update({f"ball.friction_mu.{r}_{c}": 0.0 for r, c in POINTS})
-    plan.constants["gravity.z"] = -GRAVITY
-    key = "racket-clamped" if hold == "clamped" else "racket-handle"
-    m = model(key)
+        values.update({f"ball.friction_mu.{r}_{c}": 0.0 for r, c in POINTS})
+    plan.constants.update(gravity("z"))
+    m = model("racket-clamped" if hold == "clamped" else "racket-handle")
     lateral, along = _node_position(racket, point)
+    theta = math.radians(angle_deg)
     tangent_axis = "ball.z" if plane == "longitudinal" else "ball.x"
     y0 = m.state(q={"ball.x": lateral, "ball.z": along},
-                 u={"ball.y": -normal_speed, tangent_axis: speed * math.sin(theta)})
-    run, trace = _contact_then_flight(m, params, y0, plan, f"ball_leaves_{point[0]}_{point[1]}", rtol, atol)
-    v = run.y[m.n + m.coordinates.index("ball.x"): m.n + m.coordinates.index("ball.x") + 3]
-    v_normal = v[1]
-    v_tangent = v[2] if plane == "longitudinal" else v[0]
-    tag = f"{point[0]}_{point[1]}"
-    deflection = trace[f"string_deflection_{tag}_m"]
-    return {
-        "racket": racket.name, "point": list(point), "speed_in_m_s": speed, "angle_deg": angle_deg,
-        "contact_time_ms": run.t * 1e3,
-        "cor": float(v_normal / normal_speed),
-        "peak_deflection_mm": float(np.max(np.abs(deflection)) * 1e3),
-        "peak_force_n": float(trace[f"ball_force_{tag}_n"].max()),
-        "speed_out_m_s": float(np.linalg.norm(v)),
-        "rebound_angle_deg": float(math.degrees(math.atan2(v_tangent, v_normal))),
-        "speed_within_fitted_range": speed_in_fitted_range(ball, normal_speed),
-        "trace": pd.DataFrame({"time_s": trace["time_s"], "ball_force_n": trace[f"ball_force_{tag}_n"],
-                               "string_deflection_m": deflection}),
-    }
+                 u={"ball.y": -impact.normal_speed, tangent_axis: speed * math.sin(theta)})
+    problem = _contact(m, values, y0, plan, f"ball_leaves_{point[0]}_{point[1]}", rtol, atol)
+    return replace(impact, problem=problem)
+
+
+def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, angle_deg: float = 0.0,
+                     plane: str = "longitudinal", **kwargs) -> dict:
+    """Prepare, solve and summarise one stringbed impact (arguments as :func:`prepare_stringbed_impact`)."""
+    impact = prepare_stringbed_impact(racket_name, point, speed, angle_deg, plane, **kwargs)
+    return impact.summarise(solve(impact.problem))
+
+
+def stringbed_impact_batch(impact: StringbedImpact, racket_overrides: list[dict]) -> list[dict]:
+    """One prepared impact for many sets of racket values, solved on every core."""
+    variants = [impact.with_racket(o) for o in racket_overrides]
+    solutions = solve_batch(impact.problem, [dict(zip(impact.problem.model.parameters, v.problem.parameters,
+                                                      strict=True)) for v in variants])
+    return [v.summarise(s) for v, s in zip(variants, solutions, strict=True)]
 
 
 def static_load(racket_name: str, point: tuple[int, int], mass_kg: float, *, overrides: dict | None = None,
                 tol: float = 1e-12) -> dict:
     """A weight hung from one stringbed point of the clamped, horizontal racket (5.6.2): the
     equilibrium deflection of that point, by a root solve of the string particles' forces."""
-    if not math.isfinite(mass_kg) or mass_kg <= 0:
-        raise InputError("--mass", f"must be a positive mass in kg, got {mass_kg:g}")
+    if not (math.isfinite(mass_kg) and 0 < mass_kg <= 100):
+        raise InputError("--mass", f"{mass_kg:g} kg is not a load for a stringbed", "give a mass in (0, 100] kg")
     m, p, plan, strings = _static_setup(racket_name, point, mass_kg, overrides)
+    packed = plan.arrays(list(m.inputs))
     y = m.state()
 
     def residual(q):
         y[strings] = q
-        return m.derivative(p, y, plan)[m.n + np.asarray(strings)]
+        return m.derivative(p, y, packed)[m.n + np.asarray(strings)]
 
     from scipy import optimize
 
@@ -163,16 +222,16 @@ def static_load(racket_name: str, point: tuple[int, int], mass_kg: float, *, ove
 
 
 def _static_setup(racket_name, point, mass_kg, overrides):
-    racket, params = _racket_setup(racket_name, overrides, point)
-    ball = load_ball()
-    ball_params, plan = _ball_parameters(ball, 25.0, None)
+    racket_overrides, ball_overrides = split_overrides(overrides)
+    params = racket_values(load_racket(racket_name, racket_overrides), point)
+    ball_params, plan = _ball_values(load_ball("pro-penn-titanium", ball_overrides), 25.0)
     params.update(ball_params)
     params["ball.in_contact"] = 0.0
-    params[f"racket.stringbed.node_load_n.{point[0]}_{point[1]}"] = -mass_kg * GRAVITY
-    plan.constants["gravity.y"] = -GRAVITY  # face horizontal, the weight hangs below it
+    params[f"racket.stringbed.node_load_n.{point[0]}_{point[1]}"] = -mass_kg * GRAVITY_M_S2
+    plan.constants.update(gravity("y"))  # face horizontal, the weight hangs below it
     m = model("racket-clamped")
     strings = [m.coordinates.index(f"string_{r}_{c}") for r, c in POINTS]
-    return m, m.parameter_vector(params), plan, strings
+    return m, m.vector_from(params), plan, strings
 
 
 def settled_static_load(racket_name: str, point: tuple[int, int], mass_kg: float, damping_ns_m: float = 2.0,
@@ -182,8 +241,9 @@ def settled_static_load(racket_name: str, point: tuple[int, int], mass_kg: float
     m, p, plan, strings = _static_setup(racket_name, point, mass_kg, None)
     p = p.copy()
     p[m.parameters.index("racket.stringbed.damping_ns_m")] = damping_ns_m
-    run = m.run(p, m.state(), duration_s, plan, rtol=1e-8, atol=1e-11, sample_dt=1e-3)
-    return float(-run.y[strings[POINTS.index(point)]] * 1e3)
+    solution = solve(Problem(m, p, m.state(), plan, duration_s, settings=Settings(rtol=1e-8, atol=1e-11,
+                                                                                  sample_dt=1e-3)))
+    return float(-solution.final_state[strings[POINTS.index(point)]] * 1e3)
 
 
 # -- the suspended frame ---------------------------------------------------------------------------
@@ -195,7 +255,7 @@ def frame_linear_modes(racket_name: str, overrides: dict | None = None) -> dict:
     m = model("frame-suspended")
     values = frame_parameters(racket) | {f"hammer.direction_{i}": 0.0 for i in (1, 2, 3)}
     p = m.parameter_vector(values)
-    plan = InputPlan()
+    plan = InputPlan(constants={"hammer.force_n": 0.0, **{f"gravity.{a}": 0.0 for a in "xyz"}}).arrays(list(m.inputs))
     y0 = m.state()
     n2 = 2 * m.n
     jac = np.empty((n2, n2))
@@ -249,12 +309,15 @@ def hammer_test(racket_name: str, mode: str, *, overrides: dict | None = None, p
     grid_dt = 1e-6
     t_grid = np.arange(0.0, duration_s + grid_dt, grid_dt)
     pulse = np.where(t_grid < pulse_s, peak_force_n * np.sin(np.pi * t_grid / pulse_s), 0.0)
-    plan = InputPlan(columns={"hammer.force_n": pulse}, grid_t0=0.0, grid_dt=grid_dt)
-    run = m.run(p, m.state(), duration_s, plan, rtol=1e-9, atol=1e-12, sample_dt=sample_dt, h_max=2e-5)
-    trace = m.output_frame(run.times, run.states, p, plan)
+    plan = InputPlan(columns={"hammer.force_n": pulse}, constants={f"gravity.{a}": 0.0 for a in "xyz"},
+                     grid_t0=0.0, grid_dt=grid_dt)
+    solution = solve(Problem(m, p, m.state(), plan, duration_s,
+                             settings=Settings(rtol=1e-9, atol=1e-12, sample_dt=sample_dt, h_max=2e-5)))
+    trace = solution.outputs(grid_only=True)
+    times = trace["time_s"].to_numpy()
     axis = 2 if mode == "out_of_plane" else 1
     acc = trace[f"handle_acceleration_{axis}_m_s2"].to_numpy()
-    after = run.times > 3 * pulse_s
+    after = times > 3 * pulse_s
     series = acc[after] - acc[after].mean()
     n_fft = 1 << 18
     spectrum = np.abs(np.fft.rfft(series * np.hanning(series.size), n_fft))
@@ -263,12 +326,12 @@ def hammer_test(racket_name: str, mode: str, *, overrides: dict | None = None, p
     from scipy import signal
 
     envelope = np.abs(signal.hilbert(series))
-    t_after = run.times[after]
+    t_after = times[after]
     core = slice(series.size // 10, series.size * 9 // 10)  # the Hilbert envelope is poor at the ends
     slope = np.polyfit(t_after[core], np.log(envelope[core]), 1)[0]
     return {
         "mode": mode, "peak_hz": peak_hz,
         "half_life_ms": float(np.log(2) / -slope * 1e3) if slope < 0 else math.inf,
         "peak_acceleration_m_s2": float(np.max(np.abs(acc))),
-        "trace": pd.DataFrame({"time_s": run.times, "acceleration_m_s2": acc}),
+        "trace": pd.DataFrame({"time_s": times, "acceleration_m_s2": acc}),
     }

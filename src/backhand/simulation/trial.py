@@ -28,49 +28,34 @@ from backhand import __version__
 from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout, parse_point
 from backhand.errors import InputError
 from backhand.mechanics.model import LINEAR_DOWN, QUINTIC_DOWN, InputPlan, Ramp
+from backhand.mechanics.problem import Phase, Problem, Settings, solve
 from backhand.models.backhand import model
 from backhand.motion import rotations
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.motion.loads import joint_loads
 from backhand.motion.trials import Trial, load_trial
-from backhand.parameters import Spec
-from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball
-from backhand.parameters.racket import RACKET_SCHEMA, friction_coefficient, load_racket, racket_parameters
+from backhand.parameters.backhand import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
+from backhand.parameters.ball import BALL_SCHEMA, contact_coefficients, friction_parameters, load_ball
+from backhand.parameters.parameter_set import Parameter, ParameterSet
+from backhand.parameters.racket import (
+    RACKET_SCHEMA,
+    friction_coefficient,
+    load_racket,
+    racket_parameters,
+    split_overrides,
+)
 
-GRAVITY = 9.81
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
-
-# Grip geometry of the listing (L10, L11, L12, L14, L9H0..L20T0) and the head accelerometer (L34).
-LISTING_GRIP = {"radius_m": 0.025, "hypothenar_offset_2_m": 0.0, "hypothenar_offset_3_m": -0.03,
-                "half_eminence_spacing_m": 0.03, "natural_length_m": 0.025}
-ACCELEROMETER_FROM_PIN_M = 0.052
-
-# Wobbling masses: listing INPUT (MWB, IWB1..3, L5; MWC, IWC1..3, L8) and Table 4.3 springs.
-WOBBLING_DEFAULTS = {
-    "upper_arm": {"mass_kg": 1.755, "inertia_1_kgm2": 0.0025, "inertia_2_kgm2": 0.014, "inertia_3_kgm2": 0.014,
-                  "com_from_proximal_m": 0.121, "stiffness_n_m3": 2.0e7, "damping_ns_m": 95.0},
-    "forearm": {"mass_kg": 1.237, "inertia_1_kgm2": 0.0008, "inertia_2_kgm2": 0.008, "inertia_3_kgm2": 0.008,
-                "com_from_proximal_m": 0.118, "stiffness_n_m3": 3.0e7, "damping_ns_m": 120.0},
-}
-WOBBLING_KEYS = tuple(WOBBLING_DEFAULTS["forearm"])
-LISTING_WOBBLING_SPRINGS = {"upper_arm": (0.5e8, 35.0), "forearm": (3.0e8, 60.0)}
-
-OPTIONS = {  # path: (default, spec)
-    "options.ball_force_ramp_s": (1.0e-4, Spec("positive", "s")),
-    "options.grip_ramp_s": (0.01, Spec("positive", "s")),
-    "options.grip_torque_ramp": ("linear", Spec("choice", choices=("linear", "quintic"))),
-    "options.forearm_tissue_anchor": ("upper_arm", Spec("choice", choices=("upper_arm", "forearm"))),
-    "options.contact_couple_on_head": (False, Spec("bool")),
-    "options.wobbling_springs": ("table-4.3", Spec("choice", choices=("table-4.3", "listing"))),
-    "options.joint_load_method": ("kane", Spec("choice", choices=("kane", "newton-euler"))),
-    "options.body": ("listing", Spec("choice", choices=("listing", "subject"))),
-    "options.racket": (True, Spec("bool")),
-    "options.ball": (True, Spec("bool")),
-    "options.gravity": (True, Spec("bool")),
-    "grip.damping_as_printed": (False, Spec("bool")),
-}
+# A trial file's grip section (Table 4.7) -> the parameter paths.
+TRIAL_GRIP_PATHS = {"hypothenar_stiffness_n_m": "grip.hypothenar_stiffness_n_m",
+                    "thenar_stiffness_n_m": "grip.thenar_stiffness_n_m",
+                    "hypothenar_damping_ns_m2": "grip.hypothenar_damping_ns_m2",
+                    "thenar_damping_ns_m2": "grip.thenar_damping_ns_m2",
+                    "handle_torsion_stiffness_nm_rad": "grip.torsion_stiffness_nm_rad",
+                    "handle_torsion_damping_nms_rad2": "grip.torsion_damping_nms_rad",
+                    "hypothenar_preload_n": "grip.hypothenar_preload_n", "thenar_preload_n": "grip.thenar_preload_n"}
 
 
 @dataclass
@@ -88,7 +73,7 @@ def _grid(end_s: float) -> np.ndarray:
     return np.arange(0.0, end_s + 5 * INPUT_DT, INPUT_DT)
 
 
-def base_inputs(body, origin, gravity_m_s2: float = GRAVITY) -> dict[str, np.ndarray]:
+def base_inputs(body, origin, gravity_m_s2: float) -> dict[str, np.ndarray]:
     """Moving-base inputs for a prescribed body: its angular velocity and origin velocity in body
     components, their time derivatives, and gravity in body components."""
     rot = body.rotation
@@ -110,77 +95,74 @@ def base_inputs(body, origin, gravity_m_s2: float = GRAVITY) -> dict[str, np.nda
 
 @dataclass
 class Setup:
-    """Everything a run needs, resolved and validated."""
+    """Everything a run needs, resolved and validated: the trial, the equipment presets and the
+    one parameter set (``parameters``: every path ``backhand parameters`` lists, with sources)."""
 
     trial: Trial
     point: tuple[int, int]
     racket: Any
     ball: Any
+    parameters: ParameterSet
     chain: ChainParameters
-    grip: dict[str, float]
-    wobbling: dict[str, dict[str, float]]
-    options: dict[str, Any]
     end_s: float
     sample_s: float
     rtol: float
     atol: float
 
+    @property
+    def options(self) -> dict[str, Any]:
+        return {f"options.{k}": v for k, v in self.parameters.section("options").items()}
+
+    @property
+    def grip(self) -> dict[str, Any]:
+        return self.parameters.section("grip")
+
+    @property
+    def wobbling(self) -> dict[str, dict[str, float]]:
+        return {segment: self.parameters.section(f"wobbling.{segment}") for segment in SEGMENTS}
+
+
+def trial_parameters(trial: Trial, racket, ball) -> ParameterSet:
+    """The parameter set of one trial with these presets, before any override."""
+    grip = ParameterSet(Parameter(path, float(getattr(trial.grip, field_name)), SPECS[path],
+                                  trial.sources.get(f"grip.{field_name}", ""))
+                        for field_name, path in TRIAL_GRIP_PATHS.items())
+    return (defaults().merged(grip).merged(ParameterSet.from_preset("racket.", racket, RACKET_SCHEMA))
+            .merged(ParameterSet.from_preset("ball.", ball, BALL_SCHEMA)))
+
 
 def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple | None = None,
             overrides: dict[str, Any] | None = None, end_ms: float = 50.0, sample_ms: float = 0.5,
             rtol: float = 1e-7, atol: float = 1e-8) -> Setup:
-    """Resolve a trial, its racket and every parameter override into a :class:`Setup`."""
+    """Resolve a trial, its racket and every parameter override into a :class:`Setup`.
+    ``overrides`` maps any path of :func:`trial_parameters` to a value (validated by its spec)."""
     trial = trial if isinstance(trial, Trial) else load_trial(trial)
     if not (math.isfinite(end_ms) and 0 < end_ms <= 100):
         raise InputError("--end-ms", f"{end_ms:g} ms is outside the simulated window", "give 0 < end <= 100 ms")
     if not (math.isfinite(sample_ms) and 0 < sample_ms <= 5):
         raise InputError("--sample-ms", f"{sample_ms:g} ms is not a sampling interval", "give 0 < dt <= 5 ms")
     overrides = dict(overrides or {})
-    racket_overrides = {k: overrides.pop(k) for k in list(overrides) if k.startswith("racket.")}
+    equipment = {k: overrides.pop(k) for k in list(overrides) if k.startswith(("racket.", "ball."))}
+    racket_overrides, ball_overrides = split_overrides(equipment)
     racket_preset = load_racket(racket or trial.racket, racket_overrides)
-    if isinstance(point, tuple):
-        impact = point
+    ball_preset = load_ball("pro-penn-titanium", ball_overrides)
+    impact = point if isinstance(point, tuple) else parse_point(point or trial.impact_point)
+    parameters = trial_parameters(trial, racket_preset, ball_preset).with_overrides(overrides)
+    if parameters["options.wobbling_springs"] == "listing":
+        parameters = parameters.with_overrides(
+            {f"wobbling.{s}.{name}": v for s, (k, c) in LISTING_WOBBLING_SPRINGS.items()
+             for name, v in (("stiffness_n_m3", k), ("damping_ns_m", c))})
+    chain_values = parameters.section("chain")
+    if not parameters["options.gravity"]:
+        chain_values["gravity_m_s2"] = 0.0
+    if parameters["options.body"] == "subject":
+        chain, tissue = subject_body(chain_values["gravity_m_s2"])
+        parameters = parameters.with_overrides({f"wobbling.{s}.{k}": v for s, values in tissue.items()
+                                                for k, v in values.items()})
     else:
-        impact = parse_point(point or trial.impact_point)
-    g = trial.grip
-    grip = dict(LISTING_GRIP)
-    grip.update({
-        "hypothenar_stiffness_n_m": g.hypothenar_stiffness_n_m, "thenar_stiffness_n_m": g.thenar_stiffness_n_m,
-        "hypothenar_damping_ns_m2": g.hypothenar_damping_ns_m2, "thenar_damping_ns_m2": g.thenar_damping_ns_m2,
-        "hypothenar_preload_n": g.hypothenar_preload_n, "thenar_preload_n": g.thenar_preload_n,
-        "torsion_stiffness_nm_rad": g.handle_torsion_stiffness_nm_rad,
-        "torsion_damping_nms_rad": g.handle_torsion_damping_nms_rad2,
-    })
-    wobbling = {segment: dict(values) for segment, values in WOBBLING_DEFAULTS.items()}
-    options = {path: default for path, (default, _) in OPTIONS.items()}
-    for path, value in overrides.items():
-        head, _, rest = path.partition(".")
-        if path in OPTIONS:
-            options[path] = OPTIONS[path][1].check(path, value)
-        elif head == "grip" and rest in grip:
-            grip[rest] = Spec("real" if rest.endswith("offset_2_m") or rest.endswith("offset_3_m") else
-                              "nonnegative").check(path, value)
-        elif head == "wobbling" and rest.partition(".")[0] in wobbling and rest.partition(".")[2] in WOBBLING_KEYS:
-            segment, _, name = rest.partition(".")
-            wobbling[segment][name] = Spec("positive").check(path, value)
-        else:
-            known = sorted([*OPTIONS, *(f"grip.{k}" for k in grip),
-                            *(f"wobbling.{s}.{k}" for s in wobbling for k in wobbling[s])])
-            raise InputError(path, "not a parameter of the backhand simulation",
-                             f"racket.* paths as in the racket preset ({len(RACKET_SCHEMA.specs)} of them), or one of "
-                             f"{', '.join(known[:6])}, ...")
-    if options["options.wobbling_springs"] == "listing":
-        for segment, (k, c) in LISTING_WOBBLING_SPRINGS.items():
-            wobbling[segment].update(stiffness_n_m3=k, damping_ns_m=c)
-    gravity = -GRAVITY if options["options.gravity"] else 0.0
-    if options["options.body"] == "subject":
-        chain, tissue = subject_body(gravity)
-        for segment, values in tissue.items():
-            wobbling[segment].update(values)
-    else:
-        chain = ChainParameters(gravity_m_s2=gravity)
-    return Setup(trial, impact, racket_preset, load_ball(), chain, grip, wobbling, options,
-                 end_ms * 1e-3, sample_ms * 1e-3, rtol, atol)
+        chain = ChainParameters(**chain_values)
+    return Setup(trial, impact, racket_preset, ball_preset, parameters, chain, end_ms * 1e-3, sample_ms * 1e-3,
+                 rtol, atol)
 
 
 def subject_body(gravity_m_s2: float) -> tuple[ChainParameters, dict[str, dict[str, float]]]:
@@ -216,7 +198,7 @@ def subject_body(gravity_m_s2: float) -> tuple[ChainParameters, dict[str, dict[s
 
 
 def _gravity(setup: Setup) -> float:
-    return GRAVITY if setup.options["options.gravity"] else 0.0
+    return setup.chain.gravity_m_s2
 
 
 # -- the racket group ------------------------------------------------------------------------------
@@ -242,7 +224,7 @@ def racket_initial_pose(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
 def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> dict[str, float]:
     k, c = contact_coefficients(setup.ball, normal_speed)
     values = racket_parameters(setup.racket)
-    values["racket.frame.accelerometer_from_pin_m"] = ACCELEROMETER_FROM_PIN_M
+    values["racket.frame.accelerometer_from_pin_m"] = setup.parameters["instrument.accelerometer_from_pin_m"]
     values.update({"ball.mass_kg": setup.ball["mass_kg"], "ball.contact_stiffness_n_m": k,
                    "ball.contact_damping_ns_m": c, "ball.in_contact": 1.0, "ball.face": face,
                    **friction_parameters(setup.ball),
@@ -251,10 +233,9 @@ def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> d
         values[f"ball.target.{r}_{col}"] = float((r, col) == setup.point)
         values[f"ball.friction_mu.{r}_{col}"] = friction_coefficient(setup.racket, friction_region((r, col)))
     angles = setup.trial.racket_in_hand_orientation_rad
-    values.update({f"grip.{k}": v for k, v in setup.grip.items()})
+    values.update({f"grip.{k}": float(v) for k, v in setup.grip.items() if k != "ramp_s"})
     values.update({"grip.frame_angle_3_rad": angles[0], "grip.frame_angle_2_rad": angles[1],
-                   "grip.frame_angle_1_rad": angles[2], "grip.handle_twist_rest_rad": angles[0],
-                   "grip.damping_as_printed": float(setup.options["grip.damping_as_printed"])})
+                   "grip.frame_angle_1_rad": angles[2], "grip.handle_twist_rest_rad": angles[0]})
     for eminence in ("hypothenar", "thenar"):
         for i in (1, 2, 3):
             values[f"grip.{eminence}_initial_force_{i}_n"] = 0.0
@@ -268,31 +249,27 @@ HANDLE_COORDINATES = ("racket.handle_x", "racket.handle_y", "racket.handle_z", "
                       "racket.handle_angle_2", "racket.handle_angle_1")
 
 
-def solve_initial_grip_forces(m, values: dict, y0: np.ndarray, plan: InputPlan) -> dict[str, float]:
+def solve_initial_grip_forces(problem: Problem) -> dict[str, float]:
     """The ramped initial grip forces and torque (the listing's R9H0..R19T0, TORE30) that give the
     handle no acceleration relative to the hand at impact: the racket then starts with the hand's
     own acceleration field, as the reconstructed trials assume. Least-norm, since the two axial
     forces act along one line."""
+    m = problem.model
     rows = [m.n + m.coordinates.index(c) for c in HANDLE_COORDINATES]
-    p = m.parameter_vector(values)
-    base = m.derivative(p, y0, plan)[rows]
+    base = m.derivative(problem.parameters, problem.initial_state, problem.packed_inputs)[rows]
     columns = []
     for name in INITIAL_FORCES:
-        probe = dict(values)
-        probe[name] = 1.0
-        columns.append(m.derivative(m.parameter_vector(probe), y0, plan)[rows] - base)
+        probe = problem.with_parameters({name: 1.0})
+        columns.append(m.derivative(probe.parameters, probe.initial_state, probe.packed_inputs)[rows] - base)
     solution, *_ = np.linalg.lstsq(np.array(columns).T, -base, rcond=None)
     return dict(zip(INITIAL_FORCES, solution.tolist(), strict=True))
 
 
-@dataclass
+@dataclass(frozen=True)
 class RacketProblem:
-    """The racket group ready to integrate: model, parameters, initial state, inputs."""
+    """The racket group ready to solve, and what its summary needs."""
 
-    model: Any
-    values: dict[str, float]
-    y0: np.ndarray
-    plan: InputPlan
+    problem: Problem
     event: str
     inbound_normal_speed_m_s: float
 
@@ -301,13 +278,13 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     m = model("backhand-racket")
     hand = chain.bodies["hand"]
     hand_com = chain.points["hand_com"]
+    grip_ramp = setup.grip["ramp_s"]
     plan = InputPlan(columns=base_inputs(hand, hand_com, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
-    ramp = setup.options
     plan.ramps = {
-        "ramp.ball_force": Ramp(0.0, ramp["options.ball_force_ramp_s"]),
-        "ramp.grip_initial": Ramp(0.0, ramp["options.grip_ramp_s"], QUINTIC_DOWN),
-        "ramp.grip_torque": Ramp(0.0, ramp["options.grip_ramp_s"],
-                                 LINEAR_DOWN if ramp["options.grip_torque_ramp"] == "linear" else QUINTIC_DOWN),
+        "ramp.ball_force": Ramp(0.0, setup.ball["force_ramp_s"]),
+        "ramp.grip_initial": Ramp(0.0, grip_ramp, QUINTIC_DOWN),
+        "ramp.grip_torque": Ramp(0.0, grip_ramp, LINEAR_DOWN if setup.options["options.grip_torque_ramp"] == "linear"
+                                 else QUINTIC_DOWN),
     }
     handle, node = racket_initial_pose(setup)
     rot0, w0 = hand.rotation[0], hand.angular_velocity[0]
@@ -324,36 +301,31 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
           "racket.handle_angle_3": angles[0], "racket.handle_angle_2": angles[1],
           "racket.handle_angle_1": angles[2], "ball.x": node[0], "ball.y": node[1], "ball.z": node[2]}
     y0 = m.state(q0, {"ball.x": ball_velocity[0], "ball.y": ball_velocity[1], "ball.z": ball_velocity[2]})
-    if not setup.options["options.ball"]:
+    with_ball = setup.options["options.ball"]
+    if not with_ball:
         values["ball.in_contact"] = 0.0
-    values.update(solve_initial_grip_forces(m, values, y0, plan))
-    return RacketProblem(m, values, y0, plan, f"ball_leaves_{setup.point[0]}_{setup.point[1]}", abs(approach))
+    event = f"ball_leaves_{setup.point[0]}_{setup.point[1]}"
+    phases = ((Phase("contact", until=event), Phase("flight", set_parameters={"ball.in_contact": 0.0}))
+              if with_ball else (Phase("no ball"),))
+    problem = Problem(m, m.parameter_vector(values), y0, plan, setup.end_s, phases=phases,
+                      settings=Settings(rtol=setup.rtol, atol=setup.atol, sample_dt=setup.sample_s, sample_origin=0.0,
+                                        h_max=2e-4))
+    problem = problem.with_parameters(solve_initial_grip_forces(problem))
+    return RacketProblem(problem, event, abs(approach))
 
 
-def run_racket(setup: Setup, chain: ChainState) -> dict[str, Any]:
-    problem = racket_problem(setup, chain)
-    m, values, y0, plan, event = problem.model, problem.values, problem.y0, problem.plan, problem.event
-    p = m.parameter_vector(values)
-    kwargs = dict(rtol=setup.rtol, atol=setup.atol, sample_dt=setup.sample_s, sample_origin=0.0, h_max=2e-4)
-    contact = m.run(p, y0, setup.end_s, plan, events=(event,) if setup.options["options.ball"] else (), **kwargs)
-    runs = [(contact, p)]
-    if contact.event == event and contact.t < setup.end_s:
-        p_free = p.copy()
-        p_free[m.parameters.index("ball.in_contact")] = 0.0
-        flight = m.run(p_free, contact.y, setup.end_s, plan, t0=contact.t, **kwargs)
-        runs.append((flight, p_free))
-    frames = []
-    for i, (run, params) in enumerate(runs):
-        frame = m.output_frame(run.times, run.states, params, plan)
-        frames.append(frame.iloc[1:] if i > 0 else frame)  # the flight starts on the contact's last state
-    series = pd.concat(frames, ignore_index=True)
-    on_grid = np.isclose(np.round(series["time_s"] / setup.sample_s) * setup.sample_s, series["time_s"], atol=1e-12)
-    contact_time = contact.t if contact.event == event else math.nan
-    separation = _global_ball_velocity(contact.y, m, chain, contact.t) if contact.event == event else None
-    return {"series": series[on_grid].reset_index(drop=True), "contact_time_s": contact_time,
-            "ball_velocity_out": separation, "values": values,
-            "inbound_normal_speed_m_s": problem.inbound_normal_speed_m_s,
-            "n_rhs": sum(r.n_rhs for r, _ in runs)}
+def run_racket(setup: Setup, chain: ChainState, backend: str = "compiled") -> dict[str, Any]:
+    racket = racket_problem(setup, chain)
+    solution = solve(racket.problem, backend)
+    series = solution.outputs(grid_only=True)
+    contact_end = solution.event_time(racket.event)
+    separation = None
+    if contact_end is not None:
+        at = int(np.flatnonzero(solution.times == contact_end)[0])
+        separation = _global_ball_velocity(solution.states[at], racket.problem.model, chain, contact_end)
+    return {"series": series, "contact_time_s": contact_end, "ball_velocity_out": separation,
+            "values": dict(zip(racket.problem.model.parameters, racket.problem.parameters.tolist(), strict=True)),
+            "inbound_normal_speed_m_s": racket.inbound_normal_speed_m_s, "n_rhs": solution.n_rhs}
 
 
 def _global_ball_velocity(y: np.ndarray, m, chain: ChainState, t: float) -> np.ndarray:
@@ -372,19 +344,21 @@ def _global_ball_velocity(y: np.ndarray, m, chain: ChainState, t: float) -> np.n
 
 # -- wobbling masses -------------------------------------------------------------------------------
 
-def run_wobbling(setup: Setup, chain: ChainState, segment: str) -> pd.DataFrame:
+def wobbling_problem(setup: Setup, chain: ChainState, segment: str) -> Problem:
     m = model("backhand-wobbling-mass")
     body = chain.bodies[segment]
-    origin = body.origin
     length = {"upper_arm": setup.chain.upper_arm_length_m, "forearm": setup.chain.forearm_length_m}[segment]
-    plan = InputPlan(columns=base_inputs(body, origin, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
+    plan = InputPlan(columns=base_inputs(body, body.origin, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
     values = {f"wobbling.{k}": v for k, v in setup.wobbling[segment].items()} | {"wobbling.length_m": length}
-    p = m.parameter_vector(values)
     # The listing starts the tissue 10 micrometres off the bone: the spring direction is then defined.
     y0 = m.state({"wobbling.end_x": 1e-5, "wobbling.end_y": 1e-5, "wobbling.end_z": 1e-5})
-    run = m.run(p, y0, setup.end_s, plan, rtol=setup.rtol, atol=setup.atol * 1e-3, sample_dt=setup.sample_s,
-                sample_origin=0.0)
-    return m.output_frame(run.times, run.states, p, plan)
+    return Problem(m, m.parameter_vector(values), y0, plan, setup.end_s,
+                   settings=Settings(rtol=setup.rtol, atol=setup.atol * 1e-3, sample_dt=setup.sample_s,
+                                     sample_origin=0.0))
+
+
+def run_wobbling(setup: Setup, chain: ChainState, segment: str, backend: str = "compiled") -> pd.DataFrame:
+    return solve(wobbling_problem(setup, chain, segment), backend).outputs(grid_only=True)
 
 
 # -- joint loads -----------------------------------------------------------------------------------
@@ -468,7 +442,7 @@ def simulate(setup: Setup) -> BackhandResult:
                   "racket": setup.racket.name, "point": list(setup.point), "end_ms": setup.end_s * 1e3,
                   "sample_ms": setup.sample_s * 1e3, "rtol": setup.rtol, "atol": setup.atol,
                   "options": setup.options, "grip": setup.grip, "wobbling": setup.wobbling,
-                  "backhand_version": __version__}
+                  "parameter_set": setup.parameters.rows(), "backhand_version": __version__}
     if racket_out:
         parameters["initial_grip_forces"] = {k: racket_out["values"][k] for k in INITIAL_FORCES}
     return BackhandResult(setup.trial.number, series, summary, parameters, timings)
@@ -504,11 +478,16 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
         "mpst_first_15ms_nm": _signed_peak(series["elbow_torque_supination_nm"].to_numpy()[early]),
         "mijf_first_15ms_n": float(series["elbow_force_n"].to_numpy()[early].max()),
     })
+    warnings = []
     if racket_out:
         v = racket_out["ball_velocity_out"]
+        contact = racket_out["contact_time_s"]
+        if contact is None:
+            warnings.append("the ball was still on the strings at the end of the window: no contact time or "
+                            "outbound velocity (lengthen --end-ms)")
         summary.update({
-            "contact_time_ms": racket_out["contact_time_s"] * 1e3,
-            "ball_speed_out_m_s": float(np.linalg.norm(v)) if v is not None else math.nan,
+            "contact_time_ms": contact * 1e3 if contact is not None else None,
+            "ball_speed_out_m_s": float(np.linalg.norm(v)) if v is not None else None,
             "ball_velocity_out_m_s": v.tolist() if v is not None else None,
             "peak_grip_hypothenar_n": float(series["grip_hypothenar_force_n"].max()),
             "peak_grip_thenar_n": float(series["grip_thenar_force_n"].max()),
@@ -517,8 +496,10 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
             "peak_handle_twist_moment_nm": _peak_twist(setup, series),
         })
     else:
-        summary.update({"contact_time_ms": math.nan, "ball_speed_out_m_s": math.nan,
+        warnings.append("options.racket = false: no racket, so no contact time, ball speed or grip forces")
+        summary.update({"contact_time_ms": None, "ball_speed_out_m_s": None,
                         "peak_grip_hypothenar_n": 0.0, "peak_grip_thenar_n": 0.0})
+    summary["warnings"] = warnings
     return summary
 
 
