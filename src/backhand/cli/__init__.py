@@ -8,6 +8,7 @@ progress bars go to standard error.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from backhand import __version__
@@ -33,9 +34,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _joined_negative_values(argv: list[str]) -> list[str]:
+    """``--point -1,0`` and ``--angle -20`` as ``--point=-1,0``: argparse would read a value that
+    starts with a dash as an option."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and re.match(r"^-(\d|\.\d)", arg):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_joined_negative_values(sys.argv[1:] if argv is None else list(argv)))
     try:
         return int(args.handler(args) or 0)
     except InputError as exc:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from backhand.cli.output import emit
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser("presets", help="list the bundled presets (rackets, balls, trials, ...)")
@@ -11,7 +13,6 @@ def register(subparsers) -> None:
 
 
 def _presets(args) -> int:
-    from backhand.cli.output import emit
     from backhand.parameters import PRESET_ROOT, bundled_names
 
     if args.show:
@@ -23,24 +24,28 @@ def _presets(args) -> int:
 
 
 def _show(args) -> int:
-    from backhand.cli.output import emit
     from backhand.errors import InputError
+    from backhand.parameters import PRESET_ROOT, bundled_names, read_flat
 
     kind, _, name = args.show.partition("/")
-    loaders = _loaders()
-    if kind not in loaders:
-        raise InputError("--show", f"unknown preset kind {kind!r}", f"choose one of {', '.join(loaders)}")
-    preset = loaders[kind](name)
-    result = {"name": preset.name, "kind": preset.kind, "description": preset.description,
-              "values": {path: {"value": value, "source": preset.sources.get(path, "")}
-                         for path, value in preset.values.items()}}
+    kinds = sorted(p.name for p in PRESET_ROOT.iterdir() if p.is_dir() and bundled_names(p.name))
+    if kind not in kinds or not name:
+        raise InputError("--show", f"{args.show!r} is not KIND/NAME of a bundled preset",
+                         f"kinds: {', '.join(kinds)}; e.g. rackets/lm8-57")
+    if kind == "rackets":
+        from backhand.parameters.racket import load_racket
+
+        preset = load_racket(name)
+        values, sources, description = preset.values, preset.sources, preset.description
+    elif kind == "balls":
+        from backhand.parameters.ball import load_ball
+
+        preset = load_ball(name)
+        values, sources, description = preset.values, preset.sources, preset.description
+    else:
+        values, sources, description = read_flat(kind, name)
+    result = {"name": name, "kind": kind, "description": description,
+              "values": {path: {"value": value, "source": sources.get(path, "")} for path, value in values.items()}}
     text = "\n".join(f"{path} = {v['value']}    [{v['source']}]" for path, v in result["values"].items())
-    emit(result, args.json, f"{preset.name}: {preset.description}\n{text}")
+    emit(result, args.json, f"{name}: {description}\n{text}")
     return 0
-
-
-def _loaders():
-    from backhand.parameters.ball import load_ball
-    from backhand.parameters.racket import load_racket
-
-    return {"rackets": load_racket, "balls": load_ball}

@@ -112,6 +112,14 @@ def _read(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         raise InputError(kind, f"preset {text!r} is not valid TOML: {exc}") from None
 
 
+def read_flat(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], dict[str, str], str]:
+    """A preset file's values and sources by path, unvalidated (for showing any kind of preset)."""
+    table, _ = _read(kind, name_or_path)
+    meta = table.pop("meta", {})
+    values, sources = flatten(table)
+    return values, sources, str(meta.get("description", "")) if isinstance(meta, Mapping) else ""
+
+
 def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
     """Read, flatten and validate a preset (a bundled name, or a path to a ``.toml`` file)."""
     table, origin = _read(kind, name_or_path)

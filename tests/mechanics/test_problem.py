@@ -1,0 +1,65 @@
+"""The problem -> solve layer: names refused, batch equals single calls, both backends agree."""
+
+import numpy as np
+import pytest
+
+from backhand import InputError
+from backhand.mechanics.model import InputPlan
+from backhand.mechanics.problem import solve, solve_batch
+from backhand.simulation import experiments
+
+
+@pytest.fixture(scope="module")
+def impact():
+    return experiments.prepare_stringbed_impact("lm8-57", (0, 0), 30.0, rtol=1e-8, atol=1e-11)
+
+
+def test_misspelt_parameter_is_refused_everywhere(impact):
+    with pytest.raises(InputError, match="did you mean racket.stringbed.initial_tension_n"):
+        impact.problem.with_parameters({"racket.stringbed.initial_tenson_n": 800.0})
+    with pytest.raises(InputError, match="not a parameter"):
+        impact.problem.model.parameter_vector({**dict(zip(impact.problem.model.parameters,
+                                                          impact.problem.parameters, strict=True)), "ball.colour": 1})
+    with pytest.raises(InputError, match="not a parameter"):
+        experiments.stringbed_impact("lm8-57", (0, 0), 30.0, overrides={"grip.radius_m": 0.02})
+    with pytest.raises(InputError, match="initial_tension"):
+        experiments.stringbed_impact("lm8-57", (0, 0), 30.0, overrides={"racket.stringbed.initial_tension": 1.0})
+
+
+def test_a_missing_input_is_an_error_not_zero(impact):
+    model = impact.problem.model
+    with pytest.raises(InputError, match="gravity.z"):
+        InputPlan(constants={"gravity.x": 0.0, "gravity.y": 0.0}, ramps=impact.problem.inputs.ramps).arrays(
+            list(model.inputs))
+    with pytest.raises(InputError, match="not an input"):
+        InputPlan(constants={**impact.problem.inputs.constants, "gravity.w": 1.0},
+                  ramps=impact.problem.inputs.ramps).arrays(list(model.inputs))
+
+
+def test_batch_equals_single_calls(impact):
+    tensions = [650.0, 735.8, 820.0, 900.0]
+    sets = [{"racket.stringbed.initial_tension_n": t} for t in tensions]
+    batch = solve_batch(impact.problem, sets, workers=2)
+    for values, solution in zip(sets, batch, strict=True):
+        single = solve(impact.problem.with_parameters(values))
+        np.testing.assert_array_equal(single.final_state, solution.final_state)
+        assert single.t_final == solution.t_final
+    # and the values did change the impact: higher tension, shorter contact (5.6.3)
+    times = [s.t_final for s in batch]
+    assert all(a > b for a, b in zip(times, times[1:], strict=False))
+
+
+def test_summaries_from_a_batch_match_the_public_call(impact):
+    overrides = [{"stringbed.initial_tension_n": 700.0}, {"stringbed.centre_main_stiffness_n_m": 1.2e5}]
+    batch = experiments.stringbed_impact_batch(impact, overrides)
+    for o, summary in zip(overrides, batch, strict=True):
+        direct = experiments.stringbed_impact("lm8-57", (0, 0), 30.0, rtol=1e-8, atol=1e-11,
+                                              overrides={f"racket.{k}": v for k, v in o.items()})
+        assert summary["cor"] == pytest.approx(direct["cor"], rel=1e-12)
+
+
+def test_compiled_and_reference_backends_agree_on_the_plate_and_the_stringbed(impact):
+    fast, slow = solve(impact.problem), solve(impact.problem, "reference")
+    assert fast.phases[0].event == slow.phases[0].event
+    assert fast.t_final == pytest.approx(slow.t_final, rel=1e-5)
+    assert np.allclose(fast.final_state, slow.final_state, rtol=1e-4, atol=1e-7)
