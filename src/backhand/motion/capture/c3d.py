@@ -1,0 +1,105 @@
+"""C3D marker files in and out, through ezc3d (the ``c3d`` extra).
+
+Positions come back in metres, (n_frames, 3) per label, with gaps as NaN: ezc3d reports a point
+that the cameras lost with a negative residual or NaN coordinates, and some writers store zeros.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from backhand.errors import InputError
+
+_UNIT_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+
+
+@dataclass(frozen=True)
+class MarkerData:
+    """Marker trajectories: ``positions[label]`` (n, 3) in metres, NaN where missing."""
+
+    positions: dict[str, np.ndarray]
+    rate_hz: float
+    first_frame: int
+    units: str
+    source: str = ""
+
+    @property
+    def n_frames(self) -> int:
+        return len(next(iter(self.positions.values()))) if self.positions else 0
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return (self.first_frame + np.arange(self.n_frames)) / self.rate_hz
+
+    def gaps(self) -> dict[str, int]:
+        """Missing frames per label."""
+        return {k: int((~np.all(np.isfinite(v), axis=1)).sum()) for k, v in self.positions.items()}
+
+    def subset(self, start: int, stop: int) -> MarkerData:
+        return MarkerData({k: v[start:stop] for k, v in self.positions.items()}, self.rate_hz,
+                          self.first_frame + start, self.units, self.source)
+
+
+def _ezc3d(field: str):
+    try:
+        import ezc3d
+    except ImportError:
+        raise InputError(field, "reading C3D files needs ezc3d", "pip install 'backhand[c3d]' (or ezc3d)") from None
+    return ezc3d
+
+
+def read_c3d(path: str | Path, field: str = "FILE") -> MarkerData:
+    """Read a C3D file's 3-D points. Labels are stripped of spaces and of a ``Subject:`` prefix."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(field, f"file {str(path)!r} does not exist")
+    ezc3d = _ezc3d(field)
+    try:
+        c = ezc3d.c3d(str(path))
+    except (RuntimeError, ValueError, OSError) as exc:
+        raise InputError(field, f"{path}: not a readable C3D file ({exc})", "export the trial as C3D") from None
+    point = c["parameters"]["POINT"]
+    labels = [str(x).strip().split(":")[-1] for x in point["LABELS"]["value"]]
+    data = np.asarray(c["data"]["points"], dtype=float)
+    if data.ndim != 3 or data.shape[0] < 3 or data.shape[1] != len(labels):
+        raise InputError(field, f"{path}: points of shape {data.shape} do not match {len(labels)} labels")
+    units = str(point["UNITS"]["value"][0]).strip().lower() if point.get("UNITS", {}).get("value") else "mm"
+    if units not in _UNIT_TO_M:
+        raise InputError(field, f"{path}: unknown point unit {units!r}", "use mm, cm or m")
+    rate = float(c["header"]["points"]["frame_rate"])
+    if not np.isfinite(rate) or rate <= 0:
+        raise InputError(field, f"{path}: point rate {rate!r} is not positive")
+    residuals = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float)
+    xyz = np.transpose(data[:3], (1, 2, 0)) * _UNIT_TO_M[units]  # (labels, frames, 3)
+    lost = (residuals[0] < 0) if residuals.shape[-2:] == xyz.shape[:2] else np.zeros(xyz.shape[:2], bool)
+    lost |= np.all(xyz == 0.0, axis=-1)
+    xyz[lost] = np.nan
+    positions = {}
+    for label, track in zip(labels, xyz, strict=True):
+        if not label:
+            continue
+        if label in positions:
+            raise InputError(field, f"{path}: label {label!r} appears twice", "relabel the trial")
+        positions[label] = track
+    if not positions or xyz.shape[1] == 0:
+        raise InputError(field, f"{path}: no 3-D points in the file")
+    return MarkerData(positions, rate, int(c["header"]["points"]["first_frame"]), units, str(path))
+
+
+def write_c3d(path: str | Path, markers: dict[str, np.ndarray], rate_hz: float, units: str = "mm") -> None:
+    """Write marker trajectories (metres, NaN gaps) as a C3D file in ``units``."""
+    ezc3d = _ezc3d("c3d")
+    labels = list(markers)
+    n = len(next(iter(markers.values())))
+    points = np.ones((4, len(labels), n))
+    for j, label in enumerate(labels):
+        points[:3, j, :] = np.asarray(markers[label], dtype=float).T / _UNIT_TO_M[units]
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [float(rate_hz)]
+    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(labels)
+    c["data"]["points"] = points
+    c.add_parameter("POINT", "UNITS", [units])
+    c.write(str(path))

@@ -1,0 +1,184 @@
+"""C3D file -> joint-angle histories of the chain -> motion CSV and trial file.
+
+The steps of 4.2.2: the marker model on every frame, the impact instant (given or detected), the
+trial cropped around it with time zero at impact and the thorax centre at impact as origin
+(3.4.2), then the quintic smoothing splines of :class:`~backhand.motion.spline.JointAngleHistory`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from backhand.errors import InputError
+from backhand.motion.capture import impact as impact_mod
+from backhand.motion.capture import racket as racket_mod
+from backhand.motion.capture.c3d import MarkerData, read_c3d
+from backhand.motion.capture.marker_model import (
+    ArmModel,
+    SubjectMarkers,
+    arm_model,
+    chain_inputs,
+    load_subject,
+    segment_lengths,
+)
+from backhand.motion.columns import SIGNAL_NAMES
+from backhand.motion.csvfile import MIN_SAMPLES, write_csv
+from backhand.motion.spline import JointAngleHistory
+
+
+@dataclass
+class Capture:
+    """One processed trial. ``time_s`` is relative to impact; ``raw`` and ``smoothed`` (n, 14) SI."""
+
+    time_s: np.ndarray
+    raw: np.ndarray
+    smoothed: np.ndarray
+    history: JointAngleHistory
+    impact_frame: int
+    impact_time_s: float
+    impact_detected: bool
+    markers: MarkerData
+    model: ArmModel
+    lengths: dict[str, float]
+    racket: dict = field(default_factory=dict)
+    source: str = ""
+
+    def summary(self) -> dict:
+        return {
+            "source": self.source, "frames": len(self.time_s), "rate_hz": self.markers.rate_hz,
+            "impact_frame": self.impact_frame, "impact_time_s": self.impact_time_s,
+            "impact_detected": self.impact_detected,
+            "window_ms": [float(-self.time_s[0] * 1e3), float(self.time_s[-1] * 1e3)],
+            "filled_by_replace4": self.model.filled, **self.lengths,
+            "noise_sd": self.history.noise_sd, **{f"racket_{k}": v for k, v in self.racket.items()},
+        }
+
+
+def process(markers: MarkerData, *, subject: SubjectMarkers | None = None, static: MarkerData | None = None,
+            impact_time_s: float | None = None, impact_frame: int | None = None,
+            window_ms: tuple[float, float] = (50.0, 50.0), elbow_reference: str = "appendix2",
+            racket_name: str = "lm8-75") -> Capture:
+    """Run the marker model and the smoothing on marker data (see the module notes)."""
+    subject = subject or SubjectMarkers()
+    positions = racket_mod.canonical(markers.positions)
+    model = arm_model(positions, subject, markers.source, elbow_reference)
+    values = chain_inputs(model)
+    time = markers.time_s
+    racket = racket_mod.has_racket(positions)
+    if impact_time_s is None and impact_frame is None:
+        if not racket:
+            raise InputError("--impact-time", "no impact time given and no racket markers to detect it from",
+                             f"give --impact-time/--impact-frame or label {', '.join(racket_mod.RACKET_MARKERS)}")
+        head = np.mean([positions[k] for k in racket_mod.RACKET_MARKERS[:4]], axis=0)
+        index, detected = impact_mod.detect_from_acceleration(time, head), True
+    else:
+        index, detected = impact_mod.frame_of(time, markers.first_frame, impact_time_s, impact_frame), False
+    window = impact_mod.crop_indices(time, index, window_ms)
+    t = time[window] - time[index]
+    raw = values[window].copy()
+    raw[:, 0:3] -= values[index, 0:3]  # origin: the thorax centre at impact
+    ok = np.all(np.isfinite(raw), axis=1)
+    if ok.sum() < MIN_SAMPLES:
+        gaps = markers.subset(window.start, window.stop).gaps()
+        worst = max(gaps, key=gaps.get)
+        raise InputError(worst, f"only {int(ok.sum())} usable frames in the window ({gaps[worst]} missing)",
+                         "widen --window-ms or fill the marker's gaps")
+    if not np.isfinite(values[index]).all():
+        raise InputError("--impact-time", "the impact frame has missing markers", "fill the gap around impact")
+    history = JointAngleHistory(t[ok], raw[ok], source=markers.source)
+    smoothed, _, _ = history.evaluate(t[ok])
+    lengths = segment_lengths(arm_model(racket_mod.canonical(static.positions), subject, static.source,
+                                        elbow_reference) if static is not None else model)
+    lengths["shoulder_offset_m"] = subject.shoulder_offset_m
+    lengths["inertia_upper_arm_length_m"] = lengths["upper_arm_length_m"] - subject.shoulder_offset_m
+    info = {}
+    if racket:
+        centre, frame = racket_mod.racket_frame(positions)
+        info["in_hand_orientation_rad"] = racket_mod.orientation_in_hand(model.frames["hand"], frame, window).tolist()
+        info["grip_point_from_butt_m"] = float(np.nanmedian(racket_mod.grip_point(positions, model.hand_point)[window]))
+        dt = 1.0 / markers.rate_hz
+        if 0 < index < len(time) - 1:
+            info["velocity_m_s"] = ((centre[index + 1] - centre[index - 1]) / (2 * dt)).tolist()
+        ball = next((positions[k] for k in racket_mod.BALL_MARKERS if k in positions), None)
+        if ball is not None and np.isfinite(ball[index]).all():
+            offset = racket_mod.impact_offset(centre[index:index + 1], frame[index:index + 1], ball[index:index + 1])[0]
+            info["impact_offset_m"] = offset.tolist()
+            info["impact_point"] = racket_mod.nearest_node(offset, racket_name)
+            info["ball_position_m"] = (ball[index] - values[index, 0:3]).tolist()
+    return Capture(t[ok], raw[ok], smoothed, history, index + markers.first_frame, float(time[index]), detected,
+                   markers, model, lengths, info, markers.source)
+
+
+def from_c3d(path, *, static=None, subject=None, **kwargs) -> Capture:
+    """Read a C3D file (and optionally a static trial and a subject file) and :func:`process` it."""
+    markers = read_c3d(path)
+    static_data = read_c3d(static, "--static") if static is not None else None
+    return process(markers, subject=load_subject(subject) if not isinstance(subject, SubjectMarkers) else subject,
+                   static=static_data, **kwargs)
+
+
+def write_motion_csv(capture: Capture, path) -> None:
+    meta = {"source": f"{capture.source} (C3D, marker model of Appendix 2, quintic smoothing splines)",
+            "reconstructed": "false", "impact_time_s": "0",
+            "impact_frame": str(capture.impact_frame),
+            "upper_arm_length_m": f"{capture.lengths['upper_arm_length_m']:.4f}",
+            "forearm_length_m": f"{capture.lengths['forearm_length_m']:.4f}"}
+    write_csv(path, capture.time_s, capture.smoothed, meta)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple | np.ndarray):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    value = float(v)
+    if not math.isfinite(value):
+        raise InputError("trial file", f"value {v!r} is not finite")
+    return repr(int(value)) if value.is_integer() and abs(value) < 1e15 else repr(value)
+
+
+def write_trial_file(capture: Capture, path, template=None, number: int = 99) -> Path:
+    """A trial TOML shaped like ``presets/trials/trial-36.toml`` with the motion CSV beside it
+    (``<stem>-motion.csv``). What the markers measure replaces the template trial's values (its
+    impact, grip and performance values otherwise carry over, each marked as from the template)."""
+    from backhand.motion.trials import load_trial
+
+    template = template or load_trial(36, with_motion=False)
+    path = Path(path)
+    csv_path = path.with_name(path.stem + "-motion.csv")
+    write_motion_csv(capture, csv_path)
+    values = {k: template.preset.values[k] for k in template.preset.values}
+    sources = {k: f"template {template.name}: {template.sources.get(k, '')}" for k in values}
+    measured = {"trial.number": number, "reconstructed": False}
+    r = capture.racket
+    if "in_hand_orientation_rad" in r:
+        measured["racket_in_hand.orientation_rad"] = [round(x, 6) for x in r["in_hand_orientation_rad"]]
+    if "velocity_m_s" in r:
+        measured["impact.racket_velocity_m_s"] = [round(x, 4) for x in r["velocity_m_s"]]
+    if "impact_point" in r:
+        measured["trial.impact_point"] = r["impact_point"]
+        measured["impact.ball_position_m"] = [round(x, 6) for x in r["ball_position_m"]]
+    for k, v in measured.items():
+        values[k], sources[k] = v, f"measured: {capture.source} (backhand motion from-c3d)"
+    sections: dict[str, list[str]] = {}
+    top = []
+    for k, v in values.items():
+        head, _, rest = k.rpartition(".")
+        line = f"{rest} = {{ value = {_toml_value(v)}, source = {_toml_value(sources[k])} }}"
+        (sections.setdefault(head, []) if head else top).append(line)
+    description = f"Motion-capture trial from {capture.source}; values not measured come from {template.name}."
+    out = [f"# Trial from motion capture: {capture.source}. Motion: {csv_path.name} (measured).",
+           "", *top, "", "[meta]", f'name = "{path.stem}"', f"description = {_toml_value(description)}"]
+    for head, lines in sections.items():
+        out += ["", f"[{head}]", *lines]
+    path.write_text("\n".join(out) + "\n", encoding="utf-8")
+    return csv_path
+
+
+__all__ = ["Capture", "process", "from_c3d", "write_motion_csv", "write_trial_file", "SIGNAL_NAMES"]

@@ -1,0 +1,24 @@
+"""Synthetic capture: trial 36's reconstructed angles (without elbow ab/adduction, which a single
+elbow marker cannot see, docs/motion-capture.md) driven through the chain, markers placed on it."""
+
+import numpy as np
+import pytest
+
+from backhand.motion import chain_state, load_trial
+from backhand.motion.capture.synthetic import arm_markers, noisy, racket_markers
+
+RATE_HZ = 500.0  # a modern Vicon rate; at the thesis's 250 Hz (4.2.2) the 0.5 mm noise leaves up to 0.6 deg RMS
+
+
+def known_motion(rate_hz=RATE_HZ):
+    t = np.arange(-0.1, 0.1 + 1e-9, 1.0 / rate_hz)
+    values, rates, accelerations = load_trial(36).motion.evaluate(t)
+    values[:, 10] = rates[:, 10] = accelerations[:, 10] = 0.0
+    return t, values, chain_state(t, values, rates, accelerations)
+
+
+@pytest.fixture(scope="session")
+def synthetic():
+    t, values, state = known_motion()
+    clean = {**arm_markers(state), **racket_markers(state, impact_kink_m_s=2.0)}
+    return t, values, state, clean, noisy(clean, 0.0005, seed=1)
