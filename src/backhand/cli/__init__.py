@@ -12,10 +12,10 @@ import re
 import sys
 
 from backhand import __version__
-from backhand.cli import bench, experiment, parameters, presets, simulate, study, subject
+from backhand.cli import bench, experiment, motion, parameters, presets, simulate, study, subject
 from backhand.errors import InputError
 
-COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, study, bench)
+COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, motion, study, bench)
 
 
 class _Parser(argparse.ArgumentParser):
