@@ -11,10 +11,10 @@ import argparse
 import sys
 
 from backhand import __version__
-from backhand.cli import bench, experiment, presets, simulate, study, subject
+from backhand.cli import animate, bench, experiment, presets, simulate, study, subject
 from backhand.errors import InputError
 
-COMMAND_MODULES = (presets, experiment, subject, simulate, study, bench)
+COMMAND_MODULES = (presets, experiment, subject, simulate, animate, study, bench)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -35,13 +35,14 @@ def _simulate(args) -> int:
         value = getattr(args, name)
         if not (math.isfinite(value) and 0 < value < 1e-2):
             raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
-    result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=parse_assignments(args.set),
+    overrides = parse_assignments(args.set)
+    result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=overrides,
                             end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol)
     summary = dict(result.summary)
     if args.out:
         from backhand.report.backhand import write_outputs
 
-        summary["outputs"] = write_outputs(result, Path(args.out))
+        summary["outputs"] = write_outputs(result, Path(args.out), overrides)
     text = "\n".join([f"trial {summary['trial']} (RECONSTRUCTED motion), racket {summary['racket']}, "
                       f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS])
     emit(summary, args.json, text)

@@ -1,60 +1,197 @@
-"""Files from a full-backhand run: time series (CSV and Parquet), the summary with every
-parameter and version (JSON), and the figures chapter 6 shows."""
+"""Files from a full-backhand run: time series (CSV, Parquet, NetCDF), the summary with every
+parameter and version (JSON), the figures chapter 6 shows, and ``report.html``, a page that
+holds all of it for a person to read.
+
+Everything is written into a temporary folder first and moved into place at the end, so a
+failure leaves the previous outputs whole rather than half replaced.
+"""
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import tempfile
+from dataclasses import fields
 from pathlib import Path
+from typing import Any
 
-from backhand.report.plots import trace_plot
+from backhand.errors import InputError
+from backhand.report.html import report_page
+from backhand.report.plots import loading_figure, save_figure, series_figure
 
+# key: (file name, caption, columns, what the y axis shows when there are several)
 FIGURES = {
-    "elbow_force.png": (["elbow_force_n"], "resultant elbow joint force (N)"),
-    "elbow_torques.png": (["elbow_torque_flexion_nm", "elbow_torque_supination_nm", "elbow_torque_adduction_nm"],
-                          "net elbow joint torque (N m)"),
-    "wrist_force.png": (["wrist_force_n"], "resultant wrist joint force (N)"),
-    "grip_forces.png": (["grip_hypothenar_force_n", "grip_thenar_force_n"], "net grip force (N)"),
-    "frame_acceleration.png": (["frame_acceleration_1_m_s2", "frame_acceleration_2_m_s2"],
-                               "racket head acceleration (m/s²)"),
+    "elbow_loading": ("elbow_loading.png", "Elbow loading: the four chapter 6 measures, with the peaks the summary "
+                      "reports", None, None),
+    "elbow_force": ("elbow_force.png", "Resultant elbow joint force", ["elbow_force_n"], None),
+    "elbow_torques": ("elbow_torques.png", "Net elbow joint torques",
+                      ["elbow_torque_flexion_nm", "elbow_torque_supination_nm", "elbow_torque_adduction_nm"],
+                      "net elbow joint torque"),
+    "wrist_force": ("wrist_force.png", "Resultant wrist joint force", ["wrist_force_n"], None),
+    "grip_forces": ("grip_forces.png", "Net grip forces at the two eminences",
+                    ["grip_hypothenar_force_n", "grip_thenar_force_n"], "net grip force"),
+    "frame_acceleration": ("frame_acceleration.png", "Racket head acceleration (the thesis's accelerometer point)",
+                           ["frame_acceleration_1_m_s2", "frame_acceleration_2_m_s2"], "racket head acceleration"),
+    "frame_bending": ("frame_bending.png", "Racket frame bending at the pin",
+                      ["frame_bend_out_of_plane_rad", "frame_bend_in_plane_rad"], "frame bend"),
 }
+REPORT_NAME = "report.html"
 
 
-def write_outputs(result, folder: Path) -> dict[str, str]:
-    """Write everything for one run into ``folder``; returns the files by kind."""
+def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
+    """Figure key -> (file name, caption, matplotlib figure) for the columns this run has."""
+    series, summary = result.series, result.summary
+    contact = summary.get("contact_time_ms")
+    made = {"elbow_loading": ("elbow_loading.png", FIGURES["elbow_loading"][1], loading_figure(series, summary, title))}
+    specs = dict(FIGURES)
+    point = summary["point"].replace(",", "_")
+    specs["ball_force"] = ("ball_force.png", f"Ball-string force at the struck point {summary['point']}",
+                           [f"ball_force_{point}_n"], None)
+    for key, (name, caption, columns, quantity) in specs.items():
+        if columns is None or not all(c in series for c in columns):
+            continue
+        made[key] = (name, caption, series_figure(series, columns, f"{caption}: {title}", quantity, contact))
+    return made
+
+
+def _parameter_groups(result, overrides: dict[str, Any]) -> dict[str, list[tuple[str, Any, str]]]:
+    """Every parameter the run used, with where its value comes from."""
+    from backhand.motion.chain import ChainParameters
+    from backhand.motion.trials import load_trial
+    from backhand.parameters.ball import load_ball
+    from backhand.parameters.racket import load_racket
+    from backhand.simulation.trial import LISTING_GRIP
+
+    p = result.parameters
+    user = "user override (--set)"
+    groups: dict[str, list[tuple[str, Any, str]]] = {}
+    trial = load_trial(int(p["trial"]), with_motion=False)
+    groups[f"Trial {p['trial']}"] = [(k, v, trial.sources.get(k, "")) for k, v in trial.preset.values.items()]
+    racket_overrides = {k: v for k, v in overrides.items() if k.startswith("racket.")}
+    try:
+        racket = load_racket(p["racket"], racket_overrides or None)
+        groups[f"Racket {racket.name}"] = [(f"racket.{k}", v, racket.sources.get(k, ""))
+                                           for k, v in racket.values.items()]
+    except InputError as exc:  # a racket file that has moved since the run
+        groups["Racket"] = [("racket", p["racket"], f"preset not readable now: {exc}")]
+    ball = load_ball()
+    groups["Ball"] = [(f"ball.{k}", v, ball.sources.get(k, "")) for k, v in ball.values.items()]
+    grip_source = {"hypothenar_stiffness_n_m": "grip.hypothenar_stiffness_n_m",
+                   "thenar_stiffness_n_m": "grip.thenar_stiffness_n_m",
+                   "hypothenar_damping_ns_m2": "grip.hypothenar_damping_ns_m2",
+                   "thenar_damping_ns_m2": "grip.thenar_damping_ns_m2",
+                   "hypothenar_preload_n": "grip.hypothenar_preload_n", "thenar_preload_n": "grip.thenar_preload_n",
+                   "torsion_stiffness_nm_rad": "grip.handle_torsion_stiffness_nm_rad",
+                   "torsion_damping_nms_rad": "grip.handle_torsion_damping_nms_rad2"}
+    groups["Grip"] = [(f"grip.{k}", v, user if f"grip.{k}" in overrides else
+                       "listing grip geometry (L10, L11, L12, L14, L9H0..L20T0)" if k in LISTING_GRIP else
+                       trial.sources.get(grip_source.get(k, ""), "")) for k, v in p["grip"].items()]
+    subject = p["options"].get("options.body") == "subject"
+    listing_springs = p["options"].get("options.wobbling_springs") == "listing"
+    rows = []
+    for segment, values in p["wobbling"].items():
+        for k, v in values.items():
+            path = f"wobbling.{segment}.{k}"
+            if path in overrides:
+                source = user
+            elif k in ("stiffness_n_m3", "damping_ns_m"):
+                source = "listing KB, CB, KC, CC" if listing_springs else "Table 4.3"
+            else:
+                source = "bundled subject (backhand.player, 4.3-4.5)" if subject else "listing INPUT block (Appendix 1)"
+            rows.append((path, v, source))
+    groups["Wobbling masses"] = rows
+    names = ChainParameters.listing_names()
+    chain = ChainParameters()
+    groups["Arm (prescribed chain)"] = [
+        (f"chain.{f.name}", getattr(chain, f.name), f"listing INPUT block (Appendix 1), {names[f.name]}")
+        for f in fields(ChainParameters)] if not subject else [
+        ("chain", "bundled subject", "backhand.player: Yeadon inertia, Table 4.2 lengths, Eqs. 4.1-4.5")]
+    if "initial_grip_forces" in p:
+        groups["Initial grip forces"] = [(k, v, "solved at impact: the handle starts with no acceleration relative "
+                                                "to the hand") for k, v in p["initial_grip_forces"].items()]
+    return groups
+
+
+def _comparable(result, overrides: dict[str, Any]) -> str | None:
+    """A warning where the run is not the thesis's configuration of that trial."""
+    from backhand.motion.trials import load_trial
+
+    trial = load_trial(int(result.parameters["trial"]), with_motion=False)
+    from backhand.components.stringbed import parse_point
+
+    differences = []
+    if result.summary["racket"] != trial.racket:
+        differences.append(f"racket {result.summary['racket']} (the trial's is {trial.racket})")
+    if tuple(int(v) for v in result.summary["point"].split(",")) != parse_point(trial.impact_point):
+        differences.append(f"point {result.summary['point']} (the trial's is {trial.impact_point})")
+    if overrides:
+        differences.append("parameter overrides " + ", ".join(sorted(overrides)))
+    if differences:
+        return "This run differs from the thesis's trial in " + "; ".join(differences) + \
+            ": its thesis values are shown for orientation only."
+    return None
+
+
+def write_outputs(result, folder: Path, overrides: dict[str, Any] | None = None) -> dict[str, str]:
+    """Write everything for one run into ``folder``; returns the files by kind. ``overrides``:
+    the ``--set`` assignments the run was made with (recorded, and marked in the report)."""
+    overrides = dict(overrides or {})
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError("--out", f"{folder} is a file", "give a folder for the run's outputs")
     folder.mkdir(parents=True, exist_ok=True)
     stem = f"trial-{result.trial:02d}"
+    staging = Path(tempfile.mkdtemp(prefix=".backhand-", dir=folder))
+    try:
+        names = _write_all(result, staging, stem, overrides)
+        for name in names.values():
+            os.replace(staging / name, folder / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return {kind: str(folder / name) for kind, name in names.items()}
+
+
+def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any]) -> dict[str, str]:
     written = {}
-    csv_path = folder / f"{stem}-series.csv"
-    result.series.to_csv(csv_path, index=False)
-    written["series_csv"] = str(csv_path)
-    parquet_path = folder / f"{stem}-series.parquet"
-    result.series.to_parquet(parquet_path, index=False)
-    written["series_parquet"] = str(parquet_path)
+    result.series.to_csv(folder / f"{stem}-series.csv", index=False)
+    written["series_csv"] = f"{stem}-series.csv"
+    result.series.to_parquet(folder / f"{stem}-series.parquet", index=False)
+    written["series_parquet"] = f"{stem}-series.parquet"
     try:  # NetCDF needs the optional extra: pip install "backhand[netcdf]"
         import xarray
 
-        netcdf_path = folder / f"{stem}-series.nc"
         dataset = xarray.Dataset.from_dataframe(result.series.set_index("time_s"))
         dataset.attrs.update({"trial": result.trial, "reconstructed_motion": int(result.summary["reconstructed"]),
                               "racket": result.summary["racket"], "point": result.summary["point"],
                               "backhand_version": result.parameters["backhand_version"]})
-        dataset.to_netcdf(netcdf_path, engine="scipy")  # netCDF3 through scipy: no extra library
-        written["series_netcdf"] = str(netcdf_path)
+        dataset.to_netcdf(folder / f"{stem}-series.nc", engine="scipy")  # netCDF3 through scipy: no extra library
+        written["series_netcdf"] = f"{stem}-series.nc"
     except ImportError:
         pass
-    summary_path = folder / f"{stem}-summary.json"
-    summary_path.write_text(json.dumps({"summary": result.summary, "parameters": result.parameters,
-                                        "timings_s": result.timings}, indent=2, default=str))
-    written["summary_json"] = str(summary_path)
-    point = result.summary["point"].replace(",", "_")
-    figures = dict(FIGURES)
-    if f"ball_force_{point}_n" in result.series:
-        figures["ball_force.png"] = ([f"ball_force_{point}_n"], "ball-string force (N)")
-    for name, (columns, label) in figures.items():
-        present = [c for c in columns if c in result.series]
-        if present:
-            path = folder / f"{stem}-{name}"
-            trace_plot(result.series, present, label, str(path),
-                       title=f"trial {result.trial} (reconstructed), {result.summary['racket']}")
-            written[name.removesuffix(".png")] = str(path)
+    parameters = dict(result.parameters)
+    parameters["overrides"] = overrides
+    # `animate --from` re-reads the racket preset: these make the geometry it draws the one simulated.
+    parameters["racket_overrides"] = {k: v for k, v in overrides.items() if k.startswith("racket.")}
+    (folder / f"{stem}-summary.json").write_text(json.dumps(
+        {"summary": result.summary, "parameters": parameters, "timings_s": result.timings}, indent=2, default=str))
+    written["summary_json"] = f"{stem}-summary.json"
+
+    s = result.summary
+    reconstructed = bool(s["reconstructed"])
+    title = f"trial {result.trial}{' (RECONSTRUCTED)' if reconstructed else ''}, {s['racket']}, point {s['point']}"
+    pictures = []
+    for key, (name, caption, fig) in _figures(result, title).items():
+        save_figure(fig, folder / f"{stem}-{name}")
+        written[key] = f"{stem}-{name}"
+        pictures.append((key, caption, (folder / f"{stem}-{name}").read_bytes()))
+    options = {"end_ms": result.parameters["end_ms"], "sample_ms": result.parameters["sample_ms"],
+               "rtol": result.parameters["rtol"], "atol": result.parameters["atol"], **result.parameters["options"],
+               **{f"--set {k}": v for k, v in overrides.items()}}
+    page = report_page(
+        title=f"backhand: {title}", summary=s, figures=pictures, parameter_groups=_parameter_groups(result, overrides),
+        options=options, timings=result.timings, backhand_version=result.parameters["backhand_version"],
+        reconstructed=reconstructed, comparable=_comparable(result, overrides), files=dict(written))
+    (folder / REPORT_NAME).write_text(page, encoding="utf-8")
+    written["report_html"] = REPORT_NAME
     return written

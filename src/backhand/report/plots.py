@@ -1,24 +1,74 @@
-"""Figures. matplotlib with the non-interactive Agg backend, so plots work without a screen."""
+"""Figures. matplotlib with the non-interactive Agg backend, so plots work without a screen.
+
+Axis labels and legends come from the label table (:mod:`backhand.report.labels`), in the units
+people read (ms, degrees, mm); the elbow loading figure marks the peaks the run's summary reports.
+"""
 
 from __future__ import annotations
 
+import os
+import tempfile
 from collections.abc import Sequence
+from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+
+from backhand.report.labels import SUMMARY_LABELS, find_label, label  # noqa: E402
+
+IMPACT_PHASE_S = 0.015  # the first 15 ms after impact, where the summary's *_first_15ms_* peaks are taken (6.4.3)
+
+# The chapter 6 elbow loading measures (6.2.5): summary key, column, the key of its impact-phase peak.
+LOADING_PANELS = (
+    ("mfet_nm", "elbow_torque_flexion_nm", "mfet_first_15ms_nm", "torque"),
+    ("mpst_nm", "elbow_torque_supination_nm", "mpst_first_15ms_nm", "torque"),
+    ("mijf_n", "elbow_force_n", "mijf_first_15ms_n", "force"),
+    ("mwmf_n", "forearm_wobbling_proximal_spring_n", None, "force (negative in tension)"),
+)
+
+
+def temporary_beside(path: Path) -> str:
+    """A new empty file next to ``path`` (same file system, so os.replace is atomic), readable
+    as a normal new file would be (mkstemp makes it private)."""
+    handle, temporary = tempfile.mkstemp(suffix=path.suffix, prefix=f".{path.stem}-", dir=path.parent)
+    os.close(handle)
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(temporary, 0o666 & ~mask)
+    return temporary
+
+
+def save_figure(fig, path: str | Path, dpi: int = 120) -> None:
+    """Write a figure to a temporary file beside ``path`` and move it into place when whole."""
+    path = Path(path)
+    temporary = temporary_beside(path)
+    try:
+        fig.savefig(temporary, dpi=dpi)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+        plt.close(fig)
+
+
+def _time_ms(trace: pd.DataFrame) -> np.ndarray:
+    return trace["time_s"].to_numpy(dtype=float) * 1e3
 
 
 def trace_plot(trace: pd.DataFrame, columns: str | Sequence[str], y_label: str, path: str, title: str = "",
                time_unit: str = "ms") -> None:
-    """One or more columns of a trace against time, written to ``path``."""
+    """One or more columns of a trace against time, written to ``path`` (columns the label
+    table knows are named in words in the legend)."""
     columns = [columns] if isinstance(columns, str) else list(columns)
     scale = 1e3 if time_unit == "ms" else 1.0
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     for column in columns:
-        ax.plot(trace["time_s"] * scale, trace[column], label=column.replace("_", " "))
+        known = find_label(column)
+        ax.plot(trace["time_s"] * scale, trace[column], label=known.name if known else column)
     ax.set_xlabel(f"time ({time_unit})")
     ax.set_ylabel(y_label)
     if title:
@@ -26,5 +76,73 @@ def trace_plot(trace: pd.DataFrame, columns: str | Sequence[str], y_label: str, 
     if len(columns) > 1:
         ax.legend()
     ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def _shade_impact(ax, contact_time_ms: float | None) -> None:
+    ax.axvspan(0.0, IMPACT_PHASE_S * 1e3, color="#f4d03f", alpha=0.18, lw=0, label="impact phase (first 15 ms)")
+    if contact_time_ms is not None and np.isfinite(contact_time_ms):
+        ax.axvline(contact_time_ms, color="#7f8c8d", ls="--", lw=1, label=f"ball leaves ({contact_time_ms:.1f} ms)")
+
+
+def series_figure(series: pd.DataFrame, columns: Sequence[str], title: str, quantity: str | None = None,
+                  contact_time_ms: float | None = None):
+    """Columns against time since impact, labelled from the label table; all columns must share
+    a unit. ``quantity`` names the y axis when there are several columns."""
+    labels = [label(c) for c in columns]
+    units = {lb.shown_unit for lb in labels}
+    if len(units) != 1:
+        raise ValueError(f"columns {list(columns)} do not share a unit: {sorted(units)}")
+    fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
+    t = _time_ms(series)
+    for column, lb in zip(columns, labels, strict=True):
+        ax.plot(t, series[column].to_numpy(dtype=float) * lb.scale, lw=1.4, label=lb.name)
+    _shade_impact(ax, contact_time_ms)
+    ax.set_xlabel(label("time_s").axis())
+    ax.set_ylabel(labels[0].axis() if len(columns) == 1 or quantity is None else f"{quantity} ({units.pop()})")
+    ax.set_title(title, fontsize=10)
+    ax.set_xlim(t[0], t[-1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def loading_figure(series: pd.DataFrame, summary: dict, title: str):
+    """The four elbow loading measures against time, each with the peak the summary reports
+    (over the whole run, and over the impact phase where it has one) marked and written in."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.4), sharex=True, constrained_layout=True)
+    t = _time_ms(series)
+    contact = summary.get("contact_time_ms")
+    marks = {}
+    for ax, (key, column, early_key, quantity) in zip(axes.flat, LOADING_PANELS, strict=True):
+        if column not in series:
+            ax.set_visible(False)
+            continue
+        values = series[column].to_numpy(dtype=float)
+        unit = label(column).shown_unit
+        ax.plot(t, values, color="#1f618d", lw=1.4)
+        _shade_impact(ax, contact)
+        drawn = {}
+        for peak_key, colour, window in ((key, "#c0392b", None), (early_key, "#e67e22", IMPACT_PHASE_S * 1e3)):
+            if peak_key is None or peak_key not in summary:
+                continue
+            peak = float(summary[peak_key])
+            inside = np.ones(t.shape, bool) if window is None else t <= window + 1e-9
+            # The sample the summary took its peak from: the one in its window nearest that value.
+            k = int(np.flatnonzero(inside)[np.argmin(np.abs(values[inside] - peak))])
+            if k in drawn:  # the run's peak falls in the impact phase: one mark says both
+                drawn[k].set_label(drawn[k].get_label() + ", also the impact-phase peak")
+                marks[peak_key] = drawn[k]
+                continue
+            words = SUMMARY_LABELS[key][0].rpartition("(")[2].rstrip(")") if window is None else "impact-phase peak"
+            drawn[k] = marks[peak_key] = ax.plot([t[k]], [peak], "o", color=colour, ms=7, zorder=5,
+                                                 label=f"{words} {peak:.1f} {unit} at {t[k]:.1f} ms")[0]
+        ax.set_title(SUMMARY_LABELS[key][0], fontsize=10)
+        ax.set_ylabel(f"{quantity} ({unit})", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    for ax in axes[-1]:
+        ax.set_xlabel(label("time_s").axis())
+    fig.suptitle(title, fontsize=11)
+    fig.loading_marks = marks  # for checks: the marker drawn for each summary key
+    return fig

@@ -1,0 +1,80 @@
+"""``backhand animate``: a stick-figure animation of a trial from above, behind and the side."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    cmd = subparsers.add_parser("animate", help="stick-figure animation of a trial in three views (GIF or MP4)")
+    cmd.add_argument("--trial", help="bundled trial: 1, 8, 24, 31, 36 or 56 (reconstructed); with --from, "
+                                     "which run of the folder")
+    cmd.add_argument("--point", help="stringbed point R,C or 'centre' (default: the trial's)")
+    cmd.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                     help="override a parameter by path, as for simulate")
+    cmd.add_argument("--end-ms", type=float, default=50.0, help="simulated time after impact (default 50)")
+    cmd.add_argument("--from", dest="source", metavar="DIR",
+                     help="draw the run that `simulate --out DIR` wrote instead of simulating")
+    cmd.add_argument("--views", default="above,behind,side", help="comma list of above, behind, side (default all)")
+    cmd.add_argument("--speed", type=float, default=0.02,
+                     help="playback speed as a fraction of real time (default 0.02: 1/50)")
+    cmd.add_argument("--dpi", type=int, default=80, help="pixels per inch of the frames (default 80)")
+    cmd.add_argument("--out", required=True, metavar="FILE", help="FILE.gif (Pillow) or FILE.mp4 (needs ffmpeg)")
+    cmd.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    cmd.set_defaults(handler=_animate)
+
+
+def _trial_number(text: str | None) -> int | None:
+    from backhand.errors import InputError
+
+    if text is None:
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError("--trial", f"{text!r} is not a trial number", "give 1, 8, 24, 31, 36 or 56") from None
+
+
+def _animate(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.errors import InputError
+    from backhand.report import animate
+
+    out = Path(args.out)
+    animate.check_destination(out)  # before any computing
+    views = animate.parse_views(args.views)
+    if not (math.isfinite(args.speed) and 0 < args.speed <= 1):
+        raise InputError("--speed", f"{args.speed:g} is not a playback speed", "give a fraction of real time in (0, 1]")
+    if not 20 <= args.dpi <= 300:
+        raise InputError("--dpi", f"{args.dpi} is outside 20..300", "give e.g. 80 (README size) or 150")
+    trial = _trial_number(args.trial)
+    started = time.perf_counter()
+    if args.source:
+        if args.point or args.set or args.end_ms != 50.0:
+            raise InputError("--from", "a finished run cannot take --point, --set or --end-ms",
+                             "drop them, or simulate afresh with --trial instead of --from")
+        run = animate.run_from_folder(Path(args.source), trial)
+    else:
+        if trial is None:
+            raise InputError("--trial", "no trial given", "give --trial N, or --from DIR to draw a written run")
+        from backhand.parameters import parse_assignments
+        from backhand.simulation.trial import prepare, simulate
+
+        print(f"backhand: simulating trial {trial} ...", file=sys.stderr)
+        setup = prepare(trial, point=args.point, overrides=parse_assignments(args.set), end_ms=args.end_ms)
+        run = animate.run_from_result(setup, simulate(setup))
+    simulate_s = time.perf_counter() - started
+    print(f"backhand: drawing {len(run.series)} samples ...", file=sys.stderr)
+    facts = animate.write_animation(run, out, views, args.speed, args.dpi)
+    facts.update({"title": run.title, "simulate_s": simulate_s if not args.source else 0.0,
+                  "from": args.source})
+    for note in facts["notes"]:
+        print(f"backhand: note: {note}", file=sys.stderr)
+    text = (f"{facts['animation']}: {facts['frames']} frames, {facts['width_px']}x{facts['height_px']} px, "
+            f"{facts['playback_s']:.2f} s at 1/{1 / facts['playback_speed']:.0f} of real time "
+            f"(rendered in {facts['render_s']:.1f} s)")
+    emit(facts, args.json, text)
+    return 0

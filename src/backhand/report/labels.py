@@ -1,0 +1,157 @@
+"""Readable names and units for the columns of a run's time series.
+
+A table, not string mangling: every column a full-backhand run writes has an entry (exact
+names, or a pattern for the families that repeat per stringbed point, grip spring or wobbling
+mass), with the quantity in words, its SI unit (the one in the column name) and the unit figures
+show it in (degrees for angles, millimetres for small displacements, ms for time).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from backhand.errors import InputError
+
+
+@dataclass(frozen=True)
+class Label:
+    """What a column holds: ``name`` in words, ``unit`` as stored, ``display_unit`` = ``scale`` x unit."""
+
+    name: str
+    unit: str
+    display_unit: str = ""
+    scale: float = 1.0
+
+    @property
+    def shown_unit(self) -> str:
+        return self.display_unit or self.unit
+
+    def axis(self) -> str:
+        """An axis label: ``name (unit)``."""
+        return f"{self.name} ({self.shown_unit})" if self.shown_unit else self.name
+
+
+DEG = ("deg", 180.0 / math.pi)
+MM = ("mm", 1e3)
+
+_AXIS_WORD = {"x": "1", "y": "2", "z": "3"}  # body components: x, y, z are the body's axes 1, 2, 3
+
+# Exact column names -> (name, unit[, display unit and scale]).
+EXACT: dict[str, tuple] = {
+    "time_s": ("time since impact", "s", "ms", 1e3),
+    "elbow_force_n": ("resultant elbow joint force", "N"),
+    "wrist_force_n": ("resultant wrist joint force", "N"),
+    "shoulder_torque_external_rotation_nm": ("shoulder internal-external rotation torque", "N m"),
+    "shoulder_torque_horizontal_adduction_nm": ("shoulder horizontal ab/adduction torque", "N m"),
+    "shoulder_torque_flexion_nm": ("shoulder flexion-extension torque", "N m"),
+    "elbow_torque_supination_nm": ("elbow pronation-supination torque", "N m"),
+    "elbow_torque_adduction_nm": ("elbow ab/adduction (varus-valgus) torque", "N m"),
+    "elbow_torque_flexion_nm": ("elbow flexion-extension torque", "N m"),
+    "wrist_torque_ulnar_deviation_nm": ("wrist radial-ulnar deviation torque", "N m"),
+    "wrist_torque_flexion_nm": ("wrist flexion-extension torque", "N m"),
+    "frame_bend_out_of_plane_rad": ("frame bend out of the face plane", "rad", *DEG),
+    "frame_bend_in_plane_rad": ("frame bend in the face plane", "rad", *DEG),
+    "frame_torque_out_of_plane_nm": ("frame spring torque, out of plane", "N m"),
+    "frame_torque_in_plane_nm": ("frame spring torque, in plane", "N m"),
+    "grip_torsion_nm": ("grip torsion about the handle", "N m"),
+    "racket_handle_angle_3_rad": ("handle orientation in the hand, angle 3 (first)", "rad", *DEG),
+    "racket_handle_angle_2_rad": ("handle orientation in the hand, angle 2", "rad", *DEG),
+    "racket_handle_angle_1_rad": ("handle orientation in the hand, angle 1 (last)", "rad", *DEG),
+}
+
+# Families: a pattern with named groups -> (name with {groups}, unit[, display unit, scale]).
+POINT = r"(?P<r>-1|0|1)_(?P<c>-1|0|1)"
+SEGMENT = r"(?P<segment>upper_arm|forearm)"
+PATTERNS: tuple[tuple[str, tuple], ...] = (
+    (rf"ball_force_{POINT}_n", ("ball-string force at point {r},{c}", "N")),
+    (rf"ball_penetration_{POINT}_m", ("ball penetration at point {r},{c}", "m", *MM)),
+    (rf"string_deflection_{POINT}_m", ("string deflection at point {r},{c}", "m", *MM)),
+    (r"ball_position_(?P<axis>[xyz])_m", ("ball position, hand axis {axis}", "m")),
+    (r"ball_velocity_(?P<axis>[xyz])_m_s", ("ball velocity relative to the hand, hand axis {axis}", "m/s")),
+    (r"(?P<joint>elbow|wrist)_force_(?P<axis>[xyz])_n",
+     ("{joint} joint force, {distal} axis {axis}", "N")),
+    (r"grip_(?P<eminence>hypothenar|thenar)_force_n", ("net {eminence} grip force", "N")),
+    (r"grip_(?P<eminence>hypothenar|thenar)_force_(?P<axis>[xyz])_n",
+     ("{eminence} grip force, grip axis {axis}", "N")),
+    (r"grip_(?P<eminence>hypothenar|thenar)_spring_(?P<index>[1-6])_n",
+     ("{eminence} grip spring {index} push", "N")),
+    (r"hand_reaction_force_(?P<axis>[xyz])_n", ("force of the racket on the hand, hand axis {axis}", "N")),
+    (r"hand_reaction_moment_(?P<axis>[xyz])_nm",
+     ("moment of the racket on the hand about its centre, hand axis {axis}", "N m")),
+    (r"frame_acceleration_(?P<index>[123])_m_s2", ("racket head acceleration, head axis {index}", "m/s²")),
+    (r"handle_point_(?P<index>[123])_m", ("handle point from the hand's centre, hand axis {index}", "m")),
+    (rf"{SEGMENT}_wobbling_end_(?P<axis>[xyz])_m",
+     ("{segment} wobbling mass: proximal end off the joint, bone axis {axis}", "m", *MM)),
+    (rf"{SEGMENT}_wobbling_angle_(?P<index>[23])_rad",
+     ("{segment} wobbling mass: tilt on the bone, angle {index}", "rad", *DEG)),
+    (rf"{SEGMENT}_wobbling_(?P<end>proximal|distal)_spring_n",
+     ("{segment} wobbling mass: {end} spring force (negative in tension)", "N")),
+    (rf"{SEGMENT}_wobbling_(?P<end>proximal|distal)_stretch_m",
+     ("{segment} wobbling mass: {end} spring stretch", "m", *MM)),
+)
+_COMPILED = tuple((re.compile(pattern), entry) for pattern, entry in PATTERNS)
+_WORDS = {"upper_arm": "upper-arm"}
+_DISTAL_BODY = {"elbow": "forearm", "wrist": "hand"}
+
+
+def _make(entry: tuple, groups: dict[str, str]) -> Label:
+    name, unit, *display = entry
+    words = {k: _WORDS.get(v, v) for k, v in groups.items()}
+    if "axis" in words:
+        words["axis"] = _AXIS_WORD[groups["axis"]]
+    if "joint" in groups:
+        words["distal"] = _DISTAL_BODY[groups["joint"]]
+    return Label(name.format(**words), unit, *display)
+
+
+def find_label(column: str) -> Label | None:
+    """The label of a column, or None if the table does not know it."""
+    if column in EXACT:
+        return _make(EXACT[column], {})
+    for pattern, entry in _COMPILED:
+        match = pattern.fullmatch(column)
+        if match:
+            return _make(entry, match.groupdict())
+    return None
+
+
+def label(column: str) -> Label:
+    """The label of a column; a column the table does not know is refused, so a new output gets
+    its entry here rather than a raw name on a figure."""
+    found = find_label(column)
+    if found is None:
+        raise InputError("column", f"{column!r} has no readable label", "add it to backhand.report.labels")
+    return found
+
+
+# The run summary's keys -> (name in words, unit). The four chapter 6 measures keep their
+# thesis abbreviations (6.2.5) in brackets, so a reader can find them in the text.
+SUMMARY_LABELS: dict[str, tuple[str, str]] = {
+    "trial": ("trial", ""),
+    "reconstructed": ("joint motion reconstructed (not measured)", ""),
+    "racket": ("racket preset", ""),
+    "point": ("stringbed point struck (row, column)", ""),
+    "mfet_nm": ("peak elbow flexion-extension torque (MFET)", "N m"),
+    "mpst_nm": ("peak elbow pronation-supination torque (MPST)", "N m"),
+    "mijf_n": ("peak resultant elbow joint force (MIJF)", "N"),
+    "mwmf_n": ("peak forearm wobbling-mass spring force (MWMF)", "N"),
+    "peak_wrist_force_n": ("peak resultant wrist joint force", "N"),
+    "mfet_first_15ms_nm": ("MFET in the impact phase (first 15 ms)", "N m"),
+    "mpst_first_15ms_nm": ("MPST in the impact phase (first 15 ms)", "N m"),
+    "mijf_first_15ms_n": ("MIJF in the impact phase (first 15 ms)", "N"),
+    "contact_time_ms": ("ball-string contact time", "ms"),
+    "ball_speed_out_m_s": ("outbound ball speed", "m/s"),
+    "ball_velocity_out_m_s": ("outbound ball velocity (x, y, z)", "m/s"),
+    "peak_grip_hypothenar_n": ("peak hypothenar grip force", "N"),
+    "peak_grip_thenar_n": ("peak thenar grip force", "N"),
+    "peak_ball_force_n": ("peak ball-string force", "N"),
+    "inbound_normal_speed_m_s": ("inbound ball speed normal to the strings", "m/s"),
+    "peak_handle_twist_moment_nm": ("peak moment of the racket on the hand about the handle", "N m"),
+}
+
+
+def summary_label(key: str) -> tuple[str, str]:
+    """(name, unit) of a summary key; a key the table lacks is shown as it is, unit unknown."""
+    return SUMMARY_LABELS.get(key, (key, ""))
