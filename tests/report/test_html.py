@@ -63,6 +63,8 @@ def test_report_holds_every_summary_key_with_its_value(written):
         assert float(page.rows[key][2]) == pytest.approx(result.summary[key], rel=1e-3)
     # trial 36's thesis values sit beside ours (Table 6.1, 6.4), imported, not re-typed
     assert float(page.rows["mfet_nm"][4]) == pytest.approx(THESIS_TRIALS[36]["loads"][0])
+    assert float(page.rows["mijf_first_15ms_n"][4]) == pytest.approx(THESIS_TRIALS[36]["loads"][2])
+    assert page.rows["peak_grip_thenar_n"][4] == ""  # the thesis gives no value there
     assert float(page.rows["ball_speed_out_m_s"][5]) == pytest.approx(THESIS_TRIALS[36]["speed"][0])
 
 

@@ -115,11 +115,10 @@ def _parameter_groups(result, overrides: dict[str, Any]) -> dict[str, list[tuple
 
 def _comparable(result, overrides: dict[str, Any]) -> str | None:
     """A warning where the run is not the thesis's configuration of that trial."""
+    from backhand.components.stringbed import parse_point
     from backhand.motion.trials import load_trial
 
     trial = load_trial(int(result.parameters["trial"]), with_motion=False)
-    from backhand.components.stringbed import parse_point
-
     differences = []
     if result.summary["racket"] != trial.racket:
         differences.append(f"racket {result.summary['racket']} (the trial's is {trial.racket})")

@@ -40,12 +40,14 @@ VERSION_PACKAGES = ("numpy", "scipy", "pandas", "sympy", "numba", "matplotlib", 
 def thesis_values(trial: int) -> dict[str, dict[str, float]] | None:
     """The thesis's values for a trial, by summary key: its simulation and, where Table 6.1 gives
     it, the measured performance."""
-    from backhand.studies.chapter6 import MEASURES, THESIS_TRIALS
+    from backhand.studies.chapter6 import EARLY, MEASURES, THESIS_TRIALS
 
     thesis = THESIS_TRIALS.get(trial)
     if thesis is None:
         return None
     values = {key: {"thesis simulation": v} for key, v in zip(MEASURES, thesis["loads"], strict=True)}
+    # The thesis's peaks come some 7 ms after impact (6.2.5): they belong beside the impact-phase peaks too.
+    values.update({key: {"thesis simulation": v} for key, v in zip(EARLY, thesis["loads"][:3], strict=True)})
     values["ball_speed_out_m_s"] = dict(zip(THESIS_COLUMNS, thesis["speed"][::-1], strict=True))
     values["contact_time_ms"] = dict(zip(THESIS_COLUMNS, thesis["contact"][::-1], strict=True))
     return values
@@ -93,7 +95,8 @@ def summary_section(summary: Mapping[str, Any], comparable: str | None) -> str:
     if thesis is not None:
         header += list(THESIS_COLUMNS)
         out.append(f"<p class='note'>Thesis values: Table 6.1 (ball speed, contact time; simulation and the measured "
-                   f"performance) and Tables 6.4, 6.6&ndash;6.8 (elbow loading). {comparable or ''}</p>")
+                   f"performance) and Tables 6.4, 6.6&ndash;6.8 (elbow loading), whose peaks come some 7 ms after "
+                   f"impact and so stand beside both the whole-run and the impact-phase peaks. {comparable or ''}</p>")
     else:
         out.append("<p class='note'>This trial is not one of the thesis's six, so there are no thesis values "
                    "beside it.</p>")
