@@ -122,3 +122,19 @@ def test_loading_figure_marks_the_planted_peaks_and_shades_the_impact_phase():
         assert start == pytest.approx(0.0) and start + width == pytest.approx(15.0)
     finally:
         plt.close(fig)
+
+
+def test_a_failed_write_leaves_the_previous_outputs_whole(short_run, tmp_path, monkeypatch):
+    import backhand.report.backhand as outputs
+
+    _, result = short_run
+    (tmp_path / "report.html").write_text("earlier run")
+
+    def broken(**_):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(outputs, "report_page", broken)
+    with pytest.raises(RuntimeError):
+        write_outputs(result, tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["report.html"]  # nothing half-written, no staging folder
+    assert (tmp_path / "report.html").read_text() == "earlier run"
