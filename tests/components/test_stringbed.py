@@ -76,7 +76,7 @@ def test_undamped_stringbed_conserves_energy():
     params |= {"ball.mass_kg": 0.059, "ball.contact_stiffness_n_m": 0.0, "ball.contact_damping_ns_m": 0.0,
                "ball.in_contact": 0.0, "ball.face": 1.0, **friction_parameters(load_ball()),
                "ball.contact_couple_on_head": 0.0}
-    p = m.parameter_vector(params)
+    p = m.vector_from(params)
     y0 = m.state(q={"string_0_0": -0.01, "string_1_1": 0.004})
     plan = InputPlan(constants={"gravity.x": 0.0, "gravity.y": -9.81, "gravity.z": 0.0, "ramp.ball_force": 1.0})
     out = solve(Problem(m, p, y0, plan, 0.02, settings=Settings(rtol=1e-11, atol=1e-14, sample_dt=2e-4))).outputs()
@@ -103,7 +103,7 @@ def test_fast_path_agrees_with_the_reference_path():
     params |= {"ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": 50000.0,
                "ball.contact_damping_ns_m": 25.0, "ball.in_contact": 1.0, "ball.face": 1.0,
                **friction_parameters(load_ball()), "ball.contact_couple_on_head": 0.0}
-    p = m.parameter_vector(params)
+    p = m.vector_from(params)
     x, z = layout({n: racket[f"stringbed.geometry.{n}"] for n in GEOMETRY})[LISTING_PARTICLE[point]]
     y0 = m.state(q={"ball.x": x, "ball.z": z}, u={"ball.y": -25.0, "ball.z": 8.0})
     plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)}, constants={"gravity.x": 0.0, "gravity.y": 0.0,

@@ -36,7 +36,7 @@ def test_every_listed_path_is_accepted_by_prepare(parameters):
     ("wobbling.forearm.mass_kg", 1e300, "outside the physical range"),
     ("ball.friction_law", "banana", "choose one of"),
     ("options.body", "robot", "choose one of"),
-    ("chain.gravity_m_s2", -9.81, "physical range"),
+    ("chain.gravity_m_s2", -9.81, "negative"),
     ("grip.colour", 1.0, "not a parameter"),
 ])
 def test_bad_values_are_refused_with_the_path(path, value, message):

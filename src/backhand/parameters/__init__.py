@@ -51,15 +51,16 @@ class Preset:
         head = prefix + "."
         return {k[len(head):]: v for k, v in self.values.items() if k.startswith(head)}
 
-    def with_values(self, overrides: Mapping[str, Any], schema: Schema) -> Preset:
-        """A copy with some values replaced, each validated like the file's own."""
+    def with_values(self, overrides: Mapping[str, Any], schema: Schema, prefix: str = "") -> Preset:
+        """A copy with some values replaced, each validated like the file's own; errors name the
+        path as the parameter set does (``prefix`` + path)."""
         values = dict(self.values)
         sources = dict(self.sources)
         for path, value in overrides.items():
             if path not in schema.specs and path not in schema.optional:
-                raise InputError(path, f"no such parameter in a {self.kind} preset",
-                                 "run `backhand presets --json` to list the parameter paths")
-            values[path] = schema.check(path, value)
+                raise InputError(prefix + path, f"no such parameter in a {self.kind} preset",
+                                 "`backhand parameters --json` lists the parameter paths")
+            values[path] = schema.check(path, value, prefix + path)
             sources[path] = "user override"
         return Preset(self.name, self.kind, values, sources, self.description, self.origin)
 
@@ -132,6 +133,8 @@ def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
         checked[path] = spec.check(path, values[path])
     for path, default in schema.optional.items():
         checked[path] = schema.check(path, values[path]) if path in values else default
+        if path not in values:
+            sources[path] = "backhand default when the preset does not set it (docs/decisions.md)"
     unknown = sorted(set(values) - set(checked))
     if unknown:
         raise InputError(unknown[0], f"not a parameter of a {kind} preset", "check the spelling")

@@ -49,10 +49,7 @@ def load_ball(name_or_path: str = "pro-penn-titanium", overrides: Mapping[str, A
     """A validated ball preset; ``overrides`` maps paths (with or without ``ball.``) to values."""
     preset = load("balls", name_or_path, BALL_SCHEMA)
     if overrides:
-        preset = preset.with_values({k.removeprefix("ball."): v for k, v in overrides.items()}, BALL_SCHEMA)
-    if preset["friction_law"] not in FRICTION_LAWS:
-        raise InputError("friction_law", f"unknown {preset['friction_law']!r}",
-                         f"choose one of {', '.join(FRICTION_LAWS)}")
+        preset = preset.with_values({k.removeprefix("ball."): v for k, v in overrides.items()}, BALL_SCHEMA, "ball.")
     if preset["valid_speed_max_m_s"] <= preset["valid_speed_min_m_s"]:
         raise InputError("valid_speed_max_m_s", "must exceed valid_speed_min_m_s")
     return preset

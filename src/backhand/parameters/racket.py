@@ -119,7 +119,8 @@ def load_racket(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
 def racket_with(racket: Preset, overrides: Mapping[str, Any] | None) -> Preset:
     """A racket preset with some values replaced, validated as the file's own (no file read)."""
     if overrides:
-        racket = racket.with_values({k.removeprefix("racket."): v for k, v in overrides.items()}, RACKET_SCHEMA)
+        racket = racket.with_values({k.removeprefix("racket."): v for k, v in overrides.items()}, RACKET_SCHEMA,
+                                    "racket.")
     _check_physical(racket)
     return racket
 
@@ -131,6 +132,8 @@ def split_overrides(overrides: Mapping[str, Any] | None) -> tuple[dict, dict]:
         head, _, rest = path.partition(".")
         if head == "racket" and rest:
             racket[rest] = value
+        elif RACKET_SCHEMA.spec(path) is not None or path in RACKET_SCHEMA.optional:
+            racket[path] = value  # a racket preset path without its prefix (as load_racket takes)
         elif head == "ball" and rest:
             ball[rest] = value
         else:

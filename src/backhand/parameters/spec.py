@@ -88,7 +88,8 @@ class Schema:
     def spec(self, path: str) -> Spec | None:
         return self.specs.get(path) or self.optional_specs.get(path)
 
-    def check(self, path: str, value: Any) -> Any:
-        """A value for ``path`` validated by its spec (optional paths too, when they have one)."""
+    def check(self, path: str, value: Any, field: str | None = None) -> Any:
+        """A value for ``path`` validated by its spec (optional paths too, when they have one);
+        an error names ``field`` (default: the path)."""
         spec = self.spec(path)
-        return spec.check(path, value) if spec else value
+        return spec.check(field or path, value) if spec else value

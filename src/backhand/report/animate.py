@@ -394,7 +394,7 @@ def run_from_folder(folder: Path, trial: int | None = None) -> RunForDrawing:
 
     from backhand.motion.trials import load_trial
     from backhand.parameters.racket import load_racket
-    from backhand.simulation.trial import GRAVITY, subject_body
+    from backhand.simulation.trial import subject_body
 
     if not folder.is_dir():
         raise InputError("--from", f"{folder} is not a folder", "give the folder that `simulate --out` wrote")
@@ -419,7 +419,7 @@ def run_from_folder(folder: Path, trial: int | None = None) -> RunForDrawing:
     else:
         raise InputError("--from", f"no {stem}-series.parquet or .csv in {folder}", "write it with simulate --out")
     options = parameters.get("options", {})
-    gravity = -GRAVITY if options.get("options.gravity", True) else 0.0
+    gravity = ChainParameters().gravity_m_s2 if options.get("options.gravity", True) else 0.0
     if options.get("options.body") == "subject":
         chain = subject_body(gravity)[0]
     else:

@@ -12,7 +12,6 @@ import json
 import os
 import shutil
 import tempfile
-from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -55,58 +54,21 @@ def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
     return made
 
 
-def _parameter_groups(result, overrides: dict[str, Any]) -> dict[str, list[tuple[str, Any, str]]]:
-    """Every parameter the run used, with where its value comes from."""
-    from backhand.motion.chain import ChainParameters
-    from backhand.motion.trials import load_trial
-    from backhand.parameters.ball import load_ball
-    from backhand.parameters.racket import load_racket
-    from backhand.simulation.trial import LISTING_GRIP
+GROUP_TITLES = {"racket": "Racket", "ball": "Ball", "grip": "Grip", "chain": "Arm (prescribed chain)",
+                "wobbling": "Wobbling masses", "instrument": "Instrument", "options": "Options"}
 
+
+def _parameter_groups(result, overrides: dict[str, Any]) -> dict[str, list[tuple[str, Any, str]]]:
+    """Every parameter the run used, with its source, from the run's own parameter set."""
     p = result.parameters
-    user = "user override (--set)"
     groups: dict[str, list[tuple[str, Any, str]]] = {}
-    trial = load_trial(int(p["trial"]), with_motion=False)
-    groups[f"Trial {p['trial']}"] = [(k, v, trial.sources.get(k, "")) for k, v in trial.preset.values.items()]
-    racket_overrides = {k: v for k, v in overrides.items() if k.startswith("racket.")}
-    try:
-        racket = load_racket(p["racket"], racket_overrides or None)
-        groups[f"Racket {racket.name}"] = [(f"racket.{k}", v, racket.sources.get(k, ""))
-                                           for k, v in racket.values.items()]
-    except InputError as exc:  # a racket file that has moved since the run
-        groups["Racket"] = [("racket", p["racket"], f"preset not readable now: {exc}")]
-    ball = load_ball()
-    groups["Ball"] = [(f"ball.{k}", v, ball.sources.get(k, "")) for k, v in ball.values.items()]
-    grip_source = {"hypothenar_stiffness_n_m": "grip.hypothenar_stiffness_n_m",
-                   "thenar_stiffness_n_m": "grip.thenar_stiffness_n_m",
-                   "hypothenar_damping_ns_m2": "grip.hypothenar_damping_ns_m2",
-                   "thenar_damping_ns_m2": "grip.thenar_damping_ns_m2",
-                   "hypothenar_preload_n": "grip.hypothenar_preload_n", "thenar_preload_n": "grip.thenar_preload_n",
-                   "torsion_stiffness_nm_rad": "grip.handle_torsion_stiffness_nm_rad",
-                   "torsion_damping_nms_rad": "grip.handle_torsion_damping_nms_rad2"}
-    groups["Grip"] = [(f"grip.{k}", v, user if f"grip.{k}" in overrides else
-                       "listing grip geometry (L10, L11, L12, L14, L9H0..L20T0)" if k in LISTING_GRIP else
-                       trial.sources.get(grip_source.get(k, ""), "")) for k, v in p["grip"].items()]
-    subject = p["options"].get("options.body") == "subject"
-    listing_springs = p["options"].get("options.wobbling_springs") == "listing"
-    rows = []
-    for segment, values in p["wobbling"].items():
-        for k, v in values.items():
-            path = f"wobbling.{segment}.{k}"
-            if path in overrides:
-                source = user
-            elif k in ("stiffness_n_m3", "damping_ns_m"):
-                source = "listing KB, CB, KC, CC" if listing_springs else "Table 4.3"
-            else:
-                source = "bundled subject (backhand.player, 4.3-4.5)" if subject else "listing INPUT block (Appendix 1)"
-            rows.append((path, v, source))
-    groups["Wobbling masses"] = rows
-    names = ChainParameters.listing_names()
-    chain = ChainParameters()
-    groups["Arm (prescribed chain)"] = [
-        (f"chain.{f.name}", getattr(chain, f.name), f"listing INPUT block (Appendix 1), {names[f.name]}")
-        for f in fields(ChainParameters)] if not subject else [
-        ("chain", "bundled subject", "backhand.player: Yeadon inertia, Table 4.2 lengths, Eqs. 4.1-4.5")]
+    for row in p.get("parameter_set", []):
+        head = row["path"].split(".")[0]
+        source = "user override (--set)" if row["path"] in overrides else row["source"]
+        groups.setdefault(GROUP_TITLES.get(head, head), []).append((row["path"], row["value"], source))
+    if p.get("options", {}).get("options.body") == "subject":
+        groups["Arm (prescribed chain)"] = [
+            ("chain", "bundled subject", "backhand.player: Yeadon inertia, Table 4.2 lengths, Eqs. 4.1-4.5")]
     if "initial_grip_forces" in p:
         groups["Initial grip forces"] = [(k, v, "solved at impact: the handle starts with no acceleration relative "
                                                 "to the hand") for k, v in p["initial_grip_forces"].items()]

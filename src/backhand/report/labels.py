@@ -149,6 +149,7 @@ SUMMARY_LABELS: dict[str, tuple[str, str]] = {
     "peak_ball_force_n": ("peak ball-string force", "N"),
     "inbound_normal_speed_m_s": ("inbound ball speed normal to the strings", "m/s"),
     "peak_handle_twist_moment_nm": ("peak moment of the racket on the hand about the handle", "N m"),
+    "warnings": ("warnings (quantities this run cannot define)", ""),
 }
 
 
