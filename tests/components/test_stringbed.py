@@ -108,10 +108,10 @@ def test_fast_path_agrees_with_the_reference_path():
     y0 = m.state(q={"ball.x": x, "ball.z": z}, u={"ball.y": -25.0, "ball.z": 8.0})
     plan = InputPlan(ramps={"ramp.ball_force": Ramp(0.0, 1e-4)}, constants={"gravity.x": 0.0, "gravity.y": 0.0,
                                                                            "gravity.z": -9.81})
-    problem = Problem(m, p, y0, plan, 0.02, phases=(Phase("contact", until="ball_leaves_0_1"),),
+    problem = Problem(m, p, y0, plan, 0.02, phases=(Phase("contact", until="ball_leaves"),),
                       settings=Settings(rtol=1e-10, atol=1e-13, h_max=1e-4))
     fast, slow = solve(problem), solve(problem, "reference")
-    assert fast.phases[0].event == slow.phases[0].event == "ball_leaves_0_1"
+    assert fast.phases[0].event == slow.phases[0].event == "ball_leaves"
     assert fast.t_final == pytest.approx(slow.t_final, rel=1e-6)
     assert np.allclose(fast.final_state, slow.final_state, rtol=1e-5, atol=1e-8)
     compiled_out = m.output_frame(np.array([fast.t_final]), fast.final_state[None, :], p,

@@ -51,7 +51,8 @@ def add_ball(asm: Assembly) -> BallHandle:
 
 def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.Vector,
                 friction: sm.Expr | None = None, weight: sm.Expr = sm.S.One, label: str = "",
-                carrier: me.ReferenceFrame | None = None) -> sm.Expr:
+                carrier: me.ReferenceFrame | None = None,
+                reaction_points: list[tuple[me.Point, sm.Expr]] | None = None) -> sm.Expr:
     """The ball pressing on a surface point with the given unit normal (pointing to the side
     the ball comes from). ``weight`` (0 or 1, a parameter) switches this contact on, so one
     compiled model can strike any of several points. Returns the normal force expression.
@@ -88,7 +89,11 @@ def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.V
     # Conservative only without damping and after the ramp; energy tests use it so.
     asm.add_potential(weight * active * k * depth**2 / 2)
     asm.add_force(ball.point, total)
-    asm.add_force(surface, -total)
+    if reaction_points is None:
+        asm.add_force(surface, -total)
+    else:  # the surface point is a blend of these points: each takes its share of the reaction
+        for point, share in reaction_points:
+            asm.add_force(point, -share * total)
     if carrier is not None:
         couple = asm.param("ball.contact_couple_on_head") * offset.cross(total)
         asm.add_torque(carrier, -couple)
@@ -96,4 +101,23 @@ def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.V
     asm.add_event(f"ball_leaves{tag}", weight * pressing + (1 - weight) * 1.0)
     asm.add_output(f"ball_force{tag}_n", force, "N", "normal force between ball and strings")
     asm.add_output(f"ball_penetration{tag}_m", depth * weight, "m")
+    return force
+
+
+def add_stringbed_contact(asm: Assembly, ball: BallHandle, strings, normal: me.Vector,
+                          carrier: me.ReferenceFrame) -> sm.Expr:
+    """The ball on whichever of the nine string particles the parameters ``ball.target.R_C``
+    select (one of them 1, the others 0), with that particle's friction coefficient
+    ``ball.friction_mu.R_C``. The struck point is the weighted blend of the nine particles, so
+    one contact law is evaluated instead of nine (a third of the racket model's right-hand side)
+    and a sweep over impact points still uses one compiled model."""
+    from backhand.components.stringbed import POINTS
+
+    weights = {point: asm.param(f"ball.target.{point[0]}_{point[1]}") for point in POINTS}
+    struck = strings.blend(weights)
+    mu = sum((w * asm.param(f"ball.friction_mu.{r}_{c}") for (r, c), w in weights.items()), sm.S.Zero)
+    force = add_contact(asm, ball, struck, normal, friction=mu, carrier=carrier,
+                        reaction_points=[(strings.nodes[point], w) for point, w in weights.items()])
+    for (r, c), w in weights.items():
+        asm.add_output(f"ball_force_{r}_{c}_n", w * force, "N", "normal force between ball and this particle")
     return force

@@ -95,6 +95,26 @@ def check_geometry(geometry: dict[str, float]) -> None:
 class StringbedHandle:
     nodes: dict[tuple[int, int], me.Point]
     deflections: dict[tuple[int, int], sm.Expr]
+    rates: dict[tuple[int, int], sm.Expr]
+    lateral: dict[tuple[int, int], sm.Symbol]  # each particle's place on the head, from the pin
+    along: dict[tuple[int, int], sm.Symbol]
+    head: me.ReferenceFrame
+    pin: me.Point
+    newtonian: me.ReferenceFrame
+
+    def blend(self, weights: dict[tuple[int, int], sm.Expr]) -> me.Point:
+        """The point at the weighted mean of the particles (weights summing to one), moving as
+        that mean does: with one weight 1 and the others 0 it is that particle exactly."""
+        F = self.head
+
+        def mean(values):
+            return sum((weights[p] * values[p] for p in weights), sm.S.Zero)
+
+        point = self.pin.locatenew("struck_point", mean(self.lateral) * F.x + mean(self.along) * F.z
+                                   + mean(self.deflections) * F.y)
+        point.set_vel(F, mean(self.rates) * F.y)
+        point.v1pt_theory(self.pin, self.newtonian, F)
+        return point
 
 
 def _p(asm: Assembly, name: str) -> sm.Symbol:
@@ -105,7 +125,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
     """Nine string particles on head F, their 24 springs, and a normal load on each particle
     (``racket.stringbed.node_load_n.R_C``, zero unless a static test hangs a weight)."""
     points: dict[int, me.Point] = {}
-    nodes, deflections = {}, {}
+    nodes, deflections, rates = {}, {}, {}
     lateral = {n: asm.param(f"racket.stringbed.layout.P{n}_lateral_m") for n in range(29, 50)}
     along = {n: asm.param(f"racket.stringbed.layout.P{n}_along_m") for n in range(29, 50)}
     for n in range(29, 41):
@@ -120,6 +140,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         points[n] = node
         nodes[point] = node
         deflections[point] = q
+        rates[point] = u
         asm.add_body(me.Particle(f"string_particle_{n}", node, mass))
         load = asm.param(f"racket.stringbed.node_load_n.{point[0]}_{point[1]}")
         # No string damping in the thesis; the option exists to let a dynamic run settle.
@@ -142,7 +163,8 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         pull = tension / length * span  # on A toward B; B feels the opposite
         asm.add_force(points[a], pull)
         asm.add_force(points[b], -pull)
-    return StringbedHandle(nodes, deflections)
+    return StringbedHandle(nodes, deflections, rates, {p: lateral[n] for p, n in LISTING_PARTICLE.items()},
+                           {p: along[n] for p, n in LISTING_PARTICLE.items()}, F, pin, asm.N)
 
 
 def stringbed_parameters(racket, variant: str = "equation") -> dict[str, float]:

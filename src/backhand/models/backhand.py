@@ -9,10 +9,10 @@ put on the bones (``backhand.simulation.trial``).
 
 from __future__ import annotations
 
-from backhand.components.ball import add_ball, add_contact
+from backhand.components.ball import add_ball, add_stringbed_contact
 from backhand.components.frame import add_frame
 from backhand.components.grip import add_grip
-from backhand.components.stringbed import POINTS, add_stringbed
+from backhand.components.stringbed import add_stringbed
 from backhand.components.wobbling_mass import add_wobbling_mass
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.model import Model, compile_assembly
@@ -25,10 +25,7 @@ def racket_in_hand() -> Assembly:
     frame = add_frame(asm, hold="free")
     strings = add_stringbed(asm, frame.F, frame.pin)
     ball = add_ball(asm)
-    normal = asm.param("ball.face") * frame.F.y
-    for r, c in POINTS:
-        add_contact(asm, ball, strings.nodes[(r, c)], normal, friction=asm.param(f"ball.friction_mu.{r}_{c}"),
-                    weight=asm.param(f"ball.target.{r}_{c}"), label=f"{r}_{c}", carrier=frame.F)
+    add_stringbed_contact(asm, ball, strings, asm.param("ball.face") * frame.F.y, carrier=frame.F)
     twist, twist_rate = asm.coordinate_symbol("racket.handle_angle_3")
     add_grip(asm, frame.E, frame.handle_point, twist, twist_rate, asm.origin)
     head_point = frame.pin.locatenew("frame_accelerometer", asm.param("racket.frame.accelerometer_from_pin_m")

@@ -1,16 +1,15 @@
 """The chapter 5 test rigs as assemblies of the same equipment components.
 
 Each factory builds an :class:`~backhand.mechanics.assembly.Assembly`; :func:`model` compiles
-it once (cached on disk). The ball can strike any of the nine string particles: one contact per
-particle, switched by the parameters ``ball.target.R_C``, so a sweep over impact points uses one
-compiled model.
+it once (cached on disk). The ball can strike any of the nine string particles, selected by the
+parameters ``ball.target.R_C``, so a sweep over impact points uses one compiled model.
 """
 
 from __future__ import annotations
 
-from backhand.components.ball import add_ball, add_contact
+from backhand.components.ball import add_ball, add_contact, add_stringbed_contact
 from backhand.components.frame import add_frame
-from backhand.components.stringbed import POINTS, add_stringbed
+from backhand.components.stringbed import add_stringbed
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.model import Model, compile_assembly
 
@@ -28,11 +27,8 @@ def plate() -> Assembly:
 
 def _ball_on_strings(asm: Assembly, frame, strings) -> None:
     ball = add_ball(asm)
-    normal = asm.param("ball.face") * frame.F.y
-    for r, c in POINTS:
-        add_contact(asm, ball, strings.nodes[(r, c)], normal, friction=asm.param(f"ball.friction_mu.{r}_{c}"),
-                    weight=asm.param(f"ball.target.{r}_{c}"), label=f"{r}_{c}",
-                    carrier=frame.F if frame.F is not asm.base else None)
+    add_stringbed_contact(asm, ball, strings, asm.param("ball.face") * frame.F.y,
+                          carrier=frame.F if frame.F is not asm.base else None)
 
 
 def clamped_racket(hold: str = "clamped") -> Assembly:

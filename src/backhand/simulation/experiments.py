@@ -176,7 +176,7 @@ def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: fl
     tangent_axis = "ball.z" if plane == "longitudinal" else "ball.x"
     y0 = m.state(q={"ball.x": lateral, "ball.z": along},
                  u={"ball.y": -impact.normal_speed, tangent_axis: speed * math.sin(theta)})
-    problem = _contact(m, values, y0, plan, f"ball_leaves_{point[0]}_{point[1]}", rtol, atol)
+    problem = _contact(m, values, y0, plan, "ball_leaves", rtol, atol)
     return replace(impact, problem=problem)
 
 

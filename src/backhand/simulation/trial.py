@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -304,7 +305,7 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     with_ball = setup.options["options.ball"]
     if not with_ball:
         values["ball.in_contact"] = 0.0
-    event = f"ball_leaves_{setup.point[0]}_{setup.point[1]}"
+    event = "ball_leaves"
     phases = ((Phase("contact", until=event), Phase("flight", set_parameters={"ball.in_contact": 0.0}))
               if with_ball else (Phase("no ball"),))
     problem = Problem(m, m.parameter_vector(values), y0, plan, setup.end_s, phases=phases,
@@ -409,22 +410,24 @@ def simulate(setup: Setup) -> BackhandResult:
     grid = _grid(setup.end_s)
     chain_fine = chain_state_from_motion(setup.trial.motion, grid, setup.chain)
     samples = np.round(np.arange(0.0, setup.end_s + 1e-12, setup.sample_s), 12)
-    chain = chain_state_from_motion(setup.trial.motion, samples, setup.chain)
     timings["kinematics_s"] = time.perf_counter() - started
 
-    racket = None
+    # The racket group's integration releases the GIL: the wobbling masses and the output-grid
+    # kinematics are computed meanwhile on this thread.
     racket_out = {}
-    if setup.options["options.racket"]:
+    with ThreadPoolExecutor(max_workers=1) as pool:
         started = time.perf_counter()
-        racket_out = run_racket(setup, chain_fine)
-        racket = racket_out["series"]
-        timings["racket_s"] = time.perf_counter() - started
-        if len(racket) != len(samples):
-            raise RuntimeError("racket samples do not match the output grid")
-    started = time.perf_counter()
-    upper = run_wobbling(setup, chain_fine, "upper_arm")
-    fore = run_wobbling(setup, chain_fine, "forearm")
-    timings["wobbling_s"] = time.perf_counter() - started
+        racket_job = pool.submit(run_racket, setup, chain_fine) if setup.options["options.racket"] else None
+        chain = chain_state_from_motion(setup.trial.motion, samples, setup.chain)
+        upper = run_wobbling(setup, chain_fine, "upper_arm")
+        fore = run_wobbling(setup, chain_fine, "forearm")
+        timings["wobbling_s"] = time.perf_counter() - started
+        if racket_job is not None:
+            racket_out = racket_job.result()
+            timings["racket_s"] = time.perf_counter() - started
+    racket = racket_out.get("series")
+    if racket is not None and len(racket) != len(samples):
+        raise RuntimeError("racket samples do not match the output grid")
     started = time.perf_counter()
     loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore),
                         method=setup.options["options.joint_load_method"])
