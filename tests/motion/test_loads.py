@@ -122,4 +122,4 @@ def test_bad_requests_are_refused():
 
 
 def test_kane_cache_key_is_stable():
-    assert kane.cache_key() == kane.cache_key() and len(kane.cache_key()) == len("kane-chain-") + 16
+    assert kane.cache_key() == kane.cache_key() and kane.cache_key().startswith(f"kane-chain-{kane.source_hash()}")

@@ -12,10 +12,21 @@ import re
 import sys
 
 from backhand import __version__
-from backhand.cli import animate, bench, experiment, motion, parameters, presets, simulate, study, subject
+from backhand.cli import (
+    animate,
+    bench,
+    experiment,
+    motion,
+    parameters,
+    presets,
+    regenerate,
+    simulate,
+    study,
+    subject,
+)
 from backhand.errors import InputError
 
-COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench)
+COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench, regenerate)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,11 +1,10 @@
-"""Compiled Kane joint loads: generated numpy code, cached on disk.
+"""Compiled Kane joint loads: generated numpy code, in the model cache.
 
-The symbolic derivation (:mod:`backhand.motion.kane_derivation`, about ten seconds) runs once;
-its result is printed as a plain numpy module, vectorised over samples, and written to the user
-cache folder. The file name carries a key made of the derivation version, the package and sympy
-versions and a hash of the derivation's source, so a change to any of them derives afresh. The
-file ends in a checksum line; a file whose checksum does not match, or that fails to import, is
-treated as corrupt and rebuilt.
+The symbolic derivation (:mod:`backhand.motion.kane_derivation`, about ten seconds) is printed as
+a plain numpy module, vectorised over samples. The module ships with the package
+(``backhand/generated/kane-chain.py``, checked by a test) and is derived afresh only when the
+sources it records (:data:`SOURCES`) have changed; the cache (:mod:`backhand.mechanics.cache`)
+keys it on those sources and the sympy version, with a checksum and atomic writes.
 """
 
 from __future__ import annotations
@@ -36,10 +35,14 @@ _PARAMETER_FIELDS = {
 SOURCES = ("motion/kane.py", "motion/kane_derivation.py", "motion/columns.py")  # all that shapes the module
 
 
+def source_hash() -> str:
+    return cache.source_digest(SOURCES, kane_derivation.DERIVATION_VERSION)
+
+
 def cache_key() -> str:
     import sympy
 
-    return "kane-chain-" + cache.source_digest(SOURCES, kane_derivation.DERIVATION_VERSION, sympy.__version__)
+    return f"kane-chain-{source_hash()}-{cache.source_digest((), sympy.__version__)[:6]}"
 
 
 def generate_source() -> str:
@@ -54,7 +57,7 @@ def generate_source() -> str:
         f'"""Kane joint loads of the prescribed chain, by backhand {backhand.__version__}. Do not edit."""',
         "import numpy",
         "",
-        f'KEY = "{cache_key()}"',
+        f'SOURCE_HASH = "{source_hash()}"',
         f"ARGUMENTS = {list(kane_derivation.ARGUMENTS)!r}",
         f"OUTPUTS = {list(kane_derivation.UNKNOWNS)!r}",
         "",
@@ -77,7 +80,7 @@ def compiled():
 
     def generate() -> str:
         shipped = codegen.SHIPPED / "kane-chain.py"
-        if shipped.is_file() and f'KEY = "{cache_key()}"' in (text := shipped.read_text()):
+        if shipped.is_file() and f'SOURCE_HASH = "{source_hash()}"' in (text := shipped.read_text()):
             return text
         print("backhand: deriving the joint loads of the arm (once per version; a few seconds)", file=sys.stderr,
               flush=True)

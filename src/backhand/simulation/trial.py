@@ -413,7 +413,8 @@ def simulate(setup: Setup) -> BackhandResult:
     timings["kinematics_s"] = time.perf_counter() - started
 
     # The racket group's integration releases the GIL: the wobbling masses and the output-grid
-    # kinematics are computed meanwhile on this thread.
+    # kinematics are computed meanwhile on this thread (models loaded first: one compiler at a time).
+    model("backhand-racket"), model("backhand-wobbling-mass")
     racket_out = {}
     with ThreadPoolExecutor(max_workers=1) as pool:
         started = time.perf_counter()

@@ -1,0 +1,62 @@
+"""The generated sources that ship with the package are what the package's sources generate.
+
+A first run compiles them instead of deriving the equations (the README's main command needs
+them). If a component, a model, the code generator or the Kane derivation changes, these tests
+fail until ``backhand regenerate-shipped`` has rewritten them."""
+
+import importlib.util
+import re
+
+import numpy as np
+import pytest
+
+from backhand.mechanics import codegen
+from backhand.models.backhand import FACTORIES
+from backhand.motion import kane
+
+
+def _recorded_hash(text: str) -> str:
+    return re.search(r'^SOURCE_HASH = "([0-9a-f]+)"', text, re.M).group(1)
+
+
+def _module(name: str, text: str, tmp_path):
+    path = tmp_path / f"{name}.py"
+    path.write_text(text)
+    spec = importlib.util.spec_from_file_location(name.replace("-", "_"), path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("key", sorted(codegen.SHIPPED_MODELS))
+def test_shipped_model_is_current(key):
+    text = (codegen.SHIPPED / f"{key}.py").read_text()
+    assert _recorded_hash(text) == codegen.source_hash(), "run `backhand regenerate-shipped`"
+    assert codegen.shipped_source(key) == text
+
+
+def test_shipped_kane_module_is_current():
+    text = (codegen.SHIPPED / "kane-chain.py").read_text()
+    assert _recorded_hash(text) == kane.source_hash(), "run `backhand regenerate-shipped`"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(codegen.SHIPPED_MODELS))
+def test_regenerating_gives_the_shipped_model(key, tmp_path):
+    shipped = (codegen.SHIPPED / f"{key}.py").read_text()
+    fresh = codegen.generate_in_child(FACTORIES[key])
+    if fresh == shipped:
+        return
+    # Another sympy may print the same equations in another order: then they must agree in value.
+    old, new = _module("shipped", shipped, tmp_path), _module("fresh", fresh, tmp_path)
+    assert (old.COORDINATES, old.PARAMETERS, old.INPUTS, old.OUTPUTS) == (new.COORDINATES, new.PARAMETERS,
+                                                                          new.INPUTS, new.OUTPUTS)
+    rng = np.random.default_rng(1)
+    n = len(old.COORDINATES)
+    for _ in range(5):
+        y, p, x = rng.normal(size=2 * n) * 0.05, rng.uniform(0.5, 1.5, len(old.PARAMETERS)), rng.normal(
+            size=len(old.INPUTS))
+        a, b = np.empty(2 * n), np.empty(2 * n)
+        old.model_rhs.py_func(0.0, y, p, x, a)
+        new.model_rhs.py_func(0.0, y, p, x, b)
+        np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-10)
