@@ -4,7 +4,7 @@ path against the reference path."""
 import numpy as np
 import pytest
 
-from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, layout
+from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, layout, rest_length_parameter
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
 from backhand.mechanics.reference import ReferenceModel
@@ -58,7 +58,7 @@ def test_static_load_balances_the_frame_reactions_by_hand():
     for neighbour, (stiffness, a, b) in {(0, -1): ("centre_cross", 45, 44), (0, 1): ("centre_cross", 46, 45),
                                          (-1, 0): ("centre_main", 42, 45), (1, 0): ("centre_main", 45, 48)}.items():
         k = params[f"racket.stringbed.{stiffness}_stiffness_n_m"]
-        rest = params[f"racket.stringbed.rest_length.P{a}_P{b}_m"]
+        rest = params[rest_length_parameter(a, b)]
         other = LISTING_PARTICLE[neighbour]
         dz = deflection[neighbour] - deflection[(0, 0)]
         span = np.hypot(pos[other][0] - pos[centre][0], pos[other][1] - pos[centre][1])

@@ -10,7 +10,7 @@ from backhand import InputError
 from backhand.motion import ChainParameters, chain_state
 from backhand.motion import rotations as rot
 
-P = ChainParameters()
+P = ChainParameters.listing()
 
 
 def test_body321_matches_sympy_and_inverts():
@@ -80,6 +80,6 @@ def test_bad_shapes_and_parameters_are_refused():
     with pytest.raises(InputError):
         chain_state([0.0, 1.0], np.zeros((3, 14)), np.zeros((2, 14)), np.zeros((2, 14)))
     with pytest.raises(InputError) as err:
-        ChainParameters(upper_arm_length_m=-0.3)
+        ChainParameters.listing(upper_arm_length_m=-0.3)
     assert err.value.field == "chain.upper_arm_length_m"
     assert ChainParameters.listing_names()["upper_arm_length_m"] == "L4"

@@ -9,7 +9,7 @@ from backhand import InputError
 from backhand.motion import ChainParameters, Couple, ExternalLoads, PointForce, chain_state, joint_loads, kane
 from backhand.motion.columns import INDEX, N_SIGNALS
 
-P = ChainParameters()
+P = ChainParameters.listing()
 G = 9.81
 
 
@@ -83,7 +83,7 @@ def test_kane_equals_newton_euler_on_a_moving_chain():
     m = 60
     rng = np.random.default_rng(11)
     t = np.linspace(-0.1, 0.1, m)
-    params = ChainParameters(upper_arm_mass_kg=1.3, hand_inertia_2_kg_m2=0.004, hand_com_offset_m=-0.02)
+    params = ChainParameters.listing(upper_arm_mass_kg=1.3, hand_inertia_2_kg_m2=0.004, hand_com_offset_m=-0.02)
     state = chain_state(t, *analytic_motion(t, seed=5, scale=2.0), params)
     external = _random_loads(m, rng, state)
     k = joint_loads(state, external=external, method="kane")
@@ -111,7 +111,7 @@ def test_bad_requests_are_refused():
         joint_loads(state, method="lagrange")
     assert err.value.field == "method"
     with pytest.raises(InputError):
-        joint_loads(state, ChainParameters(forearm_length_m=0.3))
+        joint_loads(state, ChainParameters.listing(forearm_length_m=0.3))
     with pytest.raises(InputError) as err:
         ExternalLoads([PointForce("racket", [0, 0, 1], offset_m=[0, 0, 0])])
     assert "body" in err.value.field

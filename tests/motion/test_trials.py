@@ -49,7 +49,7 @@ def test_unknown_trial_names_the_valid_ones():
 def test_motion_meets_the_impact_conditions(number):
     trial = load_trial(number)
     state = trial.chain_state([-0.05, 0.0, 0.05])
-    offset = _impact_point_offset(trial_targets(trial), ChainParameters())
+    offset = _impact_point_offset(trial_targets(trial), ChainParameters.listing())
     point = state.point("hand", offset)
     np.testing.assert_allclose(point.position[1], trial.ball_position_m, atol=1e-6)
     np.testing.assert_allclose(point.velocity[1], trial.racket_velocity_m_s, atol=2e-3)

@@ -51,11 +51,11 @@ def planted_series(params: ChainParameters, deflection_centre_m: float = 0.0) ->
 
 
 def drawing(trial, series, racket="lm8-75"):
-    return animate.RunForDrawing(series, trial, ChainParameters(), load_racket(racket), WOBBLING_COM, "test")
+    return animate.RunForDrawing(series, trial, ChainParameters.listing(), load_racket(racket), WOBBLING_COM, "test")
 
 
 def test_drawn_segments_end_at_the_chain_joint_centres(trial):
-    params = ChainParameters()
+    params = ChainParameters.listing()
     figure = animate.stick_figure(drawing(trial, planted_series(params)))
     chain = chain_state_from_motion(trial.motion, TIMES, params)
     pts = {name: chain.points[name].position for name in ("shoulder", "elbow", "wrist", "hand_com")}
@@ -78,7 +78,7 @@ def test_drawn_segments_end_at_the_chain_joint_centres(trial):
 
 
 def test_ball_is_drawn_where_the_series_puts_it(trial):
-    params = ChainParameters()
+    params = ChainParameters.listing()
     figure = animate.stick_figure(drawing(trial, planted_series(params)))
     chain = chain_state_from_motion(trial.motion, TIMES, params)
     # planted: the wrist, then 10 mm steps along the hand's axis 1
@@ -95,7 +95,7 @@ def test_ball_is_drawn_where_the_series_puts_it(trial):
 
 
 def test_racket_and_wobbling_masses_follow_the_planted_pose(trial):
-    params = ChainParameters()
+    params = ChainParameters.listing()
     racket = load_racket("lm8-75")
     deflection = 0.012
     figure = animate.stick_figure(drawing(trial, planted_series(params, deflection)))
@@ -130,7 +130,7 @@ def test_real_run_is_drawn_on_the_chain(short_run):
 
 
 def test_frame_plan_plays_at_the_asked_speed(trial):
-    series = planted_series(ChainParameters())
+    series = planted_series(ChainParameters.listing())
     series["time_s"] = np.arange(len(series)) * 5e-4
     movie = animate.StickFigureAnimation(animate.stick_figure(drawing(trial, series)), ("side",), speed=0.02)
     try:
@@ -142,7 +142,7 @@ def test_frame_plan_plays_at_the_asked_speed(trial):
 
 
 def test_gif_is_written_and_reads_back(tmp_path, trial):
-    series = planted_series(ChainParameters())
+    series = planted_series(ChainParameters.listing())
     series = pd.concat([series] * 3, ignore_index=True)
     series["time_s"] = np.arange(len(series)) * 5e-4  # 12 samples, 0.5 ms apart
     path = tmp_path / "run.gif"

@@ -87,7 +87,7 @@ def test_peak_loads_converge_as_tolerances_tighten(trial36, baseline):
 def test_without_a_racket_the_wrist_carries_only_the_hand(trial36, baseline):
     bare = sim.simulate_trial(trial36, overrides={"options.racket": False})
     chain = chain_state_from_motion(trial36.motion, bare.series["time_s"].to_numpy())
-    hand_mass = sim.ChainParameters().mass("hand")
+    hand_mass = sim.ChainParameters.listing().mass("hand")
     expected = hand_mass * np.linalg.norm(chain.points["hand_com"].acceleration - GRAVITY, axis=1)
     assert np.allclose(bare.series["wrist_force_n"], expected, rtol=1e-9)
     early = bare.series["time_s"] < 0.015
@@ -170,7 +170,7 @@ def test_the_subject_body_comes_from_the_players_measurements(trial36):
     assert setup.chain.upper_arm_length_m == pytest.approx(subject["upper_arm"]["length_m"])
     assert setup.chain.forearm_mass_kg == pytest.approx(subject["forearm"]["fixed_mass_kg"])
     assert setup.wobbling["forearm"]["mass_kg"] == pytest.approx(subject["forearm"]["wobbling_mass_kg"])
-    assert setup.chain.upper_arm_length_m != sim.ChainParameters().upper_arm_length_m
+    assert setup.chain.upper_arm_length_m != sim.ChainParameters.listing().upper_arm_length_m
     result = sim.simulate(setup)
     assert 2.0 < result.summary["contact_time_ms"] < 8.0
 

@@ -11,7 +11,19 @@ def _point_arg(parser):
     parser.add_argument("--point", default="0,0", help="stringbed point R,C (R, C in -1, 0, 1) or 'centre'")
 
 
+def _set_arg(parser):
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="override a racket.* or ball.* parameter (paths as `backhand parameters` lists)")
+
+
+def _overrides(args) -> dict:
+    from backhand.parameters import parse_assignments
+
+    return parse_assignments(args.set)
+
+
 def _common(parser):
+    _set_arg(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     parser.add_argument("--plot", metavar="FILE", help="write a figure of the trace (PNG, PDF or SVG)")
     parser.add_argument("--csv", metavar="FILE", help="write the trace as CSV")
@@ -45,6 +57,7 @@ def register(subparsers) -> None:
     _racket_arg(static)
     _point_arg(static)
     static.add_argument("--mass", type=float, required=True, help="hung mass, kg")
+    _set_arg(static)
     static.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     static.set_defaults(handler=_static)
 
@@ -76,14 +89,16 @@ def _finish(args, result: dict, y_label: str, y_column: str) -> int:
 def _plate(args) -> int:
     from backhand.simulation import experiments as rigs
 
-    return _finish(args, rigs.plate(args.speed, args.ball), "ball force (N)", "ball_force_n")
+    return _finish(args, rigs.plate(args.speed, args.ball, overrides=_overrides(args)), "ball force (N)",
+                   "ball_force_n")
 
 
 def _stringbed(args) -> int:
     from backhand.components.stringbed import parse_point
     from backhand.simulation import experiments as rigs
 
-    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, hold=args.hold)
+    result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, hold=args.hold,
+                                   overrides=_overrides(args))
     return _finish(args, result, "ball force (N)", "ball_force_n")
 
 
@@ -92,7 +107,7 @@ def _oblique(args) -> int:
     from backhand.simulation import experiments as rigs
 
     result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, args.angle,
-                                   args.plane)
+                                   args.plane, overrides=_overrides(args))
     return _finish(args, result, "ball force (N)", "ball_force_n")
 
 
@@ -101,19 +116,21 @@ def _static(args) -> int:
     from backhand.components.stringbed import parse_point
     from backhand.simulation import experiments as rigs
 
-    emit(rigs.static_load(args.racket, parse_point(args.point), args.mass), args.json)
+    emit(rigs.static_load(args.racket, parse_point(args.point), args.mass, overrides=_overrides(args)), args.json)
     return 0
 
 
 def _frame_modes(args) -> int:
-    from backhand.parameters.racket import load_racket
+    from backhand.parameters.racket import load_racket, split_overrides
     from backhand.simulation import experiments as rigs
 
-    result = rigs.frame_linear_modes(args.racket)
-    result["analytic_two_body"] = rigs.two_body_modes(load_racket(args.racket))
+    overrides = _overrides(args)
+    racket_overrides, _ = split_overrides(overrides)
+    result = rigs.frame_linear_modes(args.racket, racket_overrides)
+    result["analytic_two_body"] = rigs.two_body_modes(load_racket(args.racket, racket_overrides))
     traces = {}
     for mode in ("out_of_plane", "in_plane"):
-        hammer = rigs.hammer_test(args.racket, mode)
+        hammer = rigs.hammer_test(args.racket, mode, overrides=racket_overrides)
         traces[mode] = hammer.pop("trace")
         result[f"hammer_{mode}"] = hammer
     trace = traces["out_of_plane"].rename(columns={"acceleration_m_s2": "out_of_plane_acceleration_m_s2"})

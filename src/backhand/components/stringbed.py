@@ -40,6 +40,27 @@ FRAME_FACTOR = {"K5": "side_cross_frame_factor", "K6": "centre_cross_frame_facto
                 "K7": "centre_main_throat_factor", "K8": "centre_main_tip_factor",
                 "K9": "side_main_throat_factor", "K10": "side_main_tip_factor"}
 
+# Points by role, the listing's numbers only in this table: string particles by (row, column);
+# frame anchors by where they hold the strings (throat and tip ends of the three mains by
+# column, side ends of the three crosses by row and side).
+POINT_NAMES = {
+    29: "throat_anchor_0", 30: "throat_anchor_1", 40: "throat_anchor_-1",
+    31: "side_anchor_-1_1", 39: "side_anchor_-1_-1", 32: "side_anchor_0_1", 38: "side_anchor_0_-1",
+    33: "side_anchor_1_1", 37: "side_anchor_1_-1",
+    34: "tip_anchor_1", 36: "tip_anchor_-1", 35: "tip_anchor_0",
+    **{n: f"node_{r}_{c}" for (r, c), n in LISTING_PARTICLE.items()},
+}
+
+
+def layout_parameter(n: int, axis: str) -> str:
+    """Run-time parameter of a point's place on the head (``axis`` lateral or along)."""
+    return f"racket.stringbed.layout.{POINT_NAMES[n]}_{axis}_m"
+
+
+def rest_length_parameter(a: int, b: int) -> str:
+    return f"racket.stringbed.rest_length.{POINT_NAMES[a]}_to_{POINT_NAMES[b]}_m"
+
+
 # The 24 springs of the listing, in its order: (end A, end B, base stiffness, frame factor).
 # Ends are listing numbers: 41..49 particles, 29..40 frame points.
 SPRINGS = (
@@ -86,7 +107,8 @@ def check_geometry(geometry: dict[str, float]) -> None:
     pos = layout(geometry)
     for a, b, _, _ in SPRINGS:
         if np.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]) <= 0:
-            raise InputError("racket.stringbed.geometry", f"points P{a} and P{b} coincide")
+            raise InputError("racket.stringbed.geometry", f"points {POINT_NAMES[a]} and {POINT_NAMES[b]} coincide",
+                             "check the stringbed.geometry lengths")
     if pos[35][1] <= pos[49][1] or pos[31][0] <= pos[43][0]:
         raise InputError("racket.stringbed.geometry", "the frame points must lie outside the string grid")
 
@@ -126,8 +148,8 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
     (``racket.stringbed.node_load_n.R_C``, zero unless a static test hangs a weight)."""
     points: dict[int, me.Point] = {}
     nodes, deflections, rates = {}, {}, {}
-    lateral = {n: asm.param(f"racket.stringbed.layout.P{n}_lateral_m") for n in range(29, 50)}
-    along = {n: asm.param(f"racket.stringbed.layout.P{n}_along_m") for n in range(29, 50)}
+    lateral = {n: asm.param(layout_parameter(n, "lateral")) for n in range(29, 50)}
+    along = {n: asm.param(layout_parameter(n, "along")) for n in range(29, 50)}
     for n in range(29, 41):
         points[n] = pin.locatenew(f"P{n}", lateral[n] * F.x + along[n] * F.z)
         points[n].v2pt_theory(pin, asm.N, F)
@@ -155,7 +177,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         pretension = tension0
         if (a, b) == LISTING_PRECEDENCE_SPRING:
             pretension = tension0 * (1 + precedence * (_p(asm, FRAME_FACTOR[factor]) ** 2 - 1))
-        rest = asm.param(f"racket.stringbed.rest_length.P{a}_P{b}_m")
+        rest = asm.param(rest_length_parameter(a, b))
         span = points[b].pos_from(points[a])
         length = sm.sqrt(span.dot(span))
         tension = k * (length - rest) + pretension
@@ -178,10 +200,10 @@ def stringbed_parameters(racket, variant: str = "equation") -> dict[str, float]:
     out["racket.stringbed.listing_precedence"] = 1.0 if variant == "listing" else 0.0
     out["racket.stringbed.damping_ns_m"] = 0.0
     for n, (x, z) in pos.items():
-        out[f"racket.stringbed.layout.P{n}_lateral_m"] = x
-        out[f"racket.stringbed.layout.P{n}_along_m"] = z
+        out[layout_parameter(n, "lateral")] = x
+        out[layout_parameter(n, "along")] = z
     for a, b, _, _ in SPRINGS:
-        out[f"racket.stringbed.rest_length.P{a}_P{b}_m"] = float(
+        out[rest_length_parameter(a, b)] = float(
             np.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]))
     for r, c in POINTS:
         out[f"racket.stringbed.node_load_n.{r}_{c}"] = 0.0

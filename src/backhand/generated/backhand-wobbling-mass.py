@@ -3,7 +3,7 @@ import math
 import numpy as np
 from numba import njit
 
-SOURCE_HASH = "f12c0414c3ba7806"
+SOURCE_HASH = "cea07a770142aed4"
 N_COORDINATES = 5
 N_OUTPUTS = 15
 N_EVENTS = 0

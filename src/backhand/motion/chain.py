@@ -21,7 +21,7 @@ G = -9.81). All functions are vectorised over an array of m time samples.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -36,41 +36,38 @@ LOADED_BODIES = ("upper_arm", "forearm", "hand")
 THORAX_FIXED_ROTATION = rotations.matrix(-math.pi / 2, -math.pi / 2, 0.0)
 
 
-def _listing(name: str, value: float) -> float:
-    return field(default=value, metadata={"listing": name})
-
-
 @dataclass(frozen=True)
 class ChainParameters:
     """Masses, principal inertias (about the mass centre, along the body's axes 1, 2, 3) and
-    lengths of the prescribed chain. Defaults are the listing's INPUT block (Appendix 1); the
-    upper-arm and forearm masses there are the bone parts only (the soft tissue is the separate
-    wobbling masses WB, WC)."""
+    lengths of the prescribed chain, and the magnitude of gravity (pointing along -N3).
+    :meth:`listing` gives the listing's INPUT block (Appendix 1), from the bundled defaults file
+    where each value has its source; the upper-arm and forearm masses there are the bone parts
+    only (the soft tissue is the separate wobbling masses WB, WC)."""
 
-    thorax_mass_kg: float = _listing("MA", 31.884)
-    upper_arm_mass_kg: float = _listing("MB", 0.426)
-    forearm_mass_kg: float = _listing("MC", 0.295)
-    hand_mass_kg: float = _listing("MD", 0.401)
-    thorax_inertia_1_kg_m2: float = _listing("IA1", 0.321)
-    thorax_inertia_2_kg_m2: float = _listing("IA2", 1.226)
-    thorax_inertia_3_kg_m2: float = _listing("IA3", 1.104)
-    upper_arm_inertia_1_kg_m2: float = _listing("IB1", 0.0005)
-    upper_arm_inertia_2_kg_m2: float = _listing("IB2", 0.003)
-    upper_arm_inertia_3_kg_m2: float = _listing("IB3", 0.003)
-    forearm_inertia_1_kg_m2: float = _listing("IC1", 0.0002)
-    forearm_inertia_2_kg_m2: float = _listing("IC2", 0.002)
-    forearm_inertia_3_kg_m2: float = _listing("IC3", 0.002)
-    hand_inertia_1_kg_m2: float = _listing("ID1", 0.0001)
-    hand_inertia_2_kg_m2: float = _listing("ID2", 0.001)
-    hand_inertia_3_kg_m2: float = _listing("ID3", 0.001)
-    thorax_to_shoulder_m: float = _listing("L2", 0.145)
-    shoulder_to_upper_arm_com_m: float = _listing("L3", 0.145)
-    upper_arm_length_m: float = _listing("L4", 0.347)
-    elbow_to_forearm_com_m: float = _listing("L6", 0.148)
-    forearm_length_m: float = _listing("L7", 0.288)
-    wrist_to_hand_com_m: float = _listing("L9", 0.06)
-    hand_com_offset_m: float = _listing("L35", 0.03)
-    gravity_m_s2: float = _listing("G", 9.81)  # magnitude: gravity points along -N3 (the listing: G = -9.81)
+    thorax_mass_kg: float
+    upper_arm_mass_kg: float
+    forearm_mass_kg: float
+    hand_mass_kg: float
+    thorax_inertia_1_kg_m2: float
+    thorax_inertia_2_kg_m2: float
+    thorax_inertia_3_kg_m2: float
+    upper_arm_inertia_1_kg_m2: float
+    upper_arm_inertia_2_kg_m2: float
+    upper_arm_inertia_3_kg_m2: float
+    forearm_inertia_1_kg_m2: float
+    forearm_inertia_2_kg_m2: float
+    forearm_inertia_3_kg_m2: float
+    hand_inertia_1_kg_m2: float
+    hand_inertia_2_kg_m2: float
+    hand_inertia_3_kg_m2: float
+    thorax_to_shoulder_m: float
+    shoulder_to_upper_arm_com_m: float
+    upper_arm_length_m: float
+    elbow_to_forearm_com_m: float
+    forearm_length_m: float
+    wrist_to_hand_com_m: float
+    hand_com_offset_m: float
+    gravity_m_s2: float
 
     def __post_init__(self):
         for f in fields(self):
@@ -82,10 +79,19 @@ class ChainParameters:
             if f.name not in ("hand_com_offset_m", "gravity_m_s2") and value <= 0:
                 raise InputError(f"chain.{f.name}", f"must be positive, got {value:g}")
 
+    @classmethod
+    def listing(cls, **changes: float) -> ChainParameters:
+        """The listing's chain (``chain.*`` of the bundled defaults), with ``changes``."""
+        from backhand.parameters.backhand import defaults
+
+        return cls(**(defaults().section("chain") | changes))
+
     @staticmethod
     def listing_names() -> dict[str, str]:
         """Field name -> the listing's symbol."""
-        return {f.name: f.metadata["listing"] for f in fields(ChainParameters)}
+        from backhand.parameters.listing import CHAIN
+
+        return {path.removeprefix("chain."): symbol for path, symbol in CHAIN.items()}
 
     def mass(self, body: str) -> float:
         return getattr(self, f"{body}_mass_kg")
@@ -199,7 +205,7 @@ def chain_state(time, values, rates, accelerations, params: ChainParameters | No
     """The chain's kinematics from the 14 prescribed inputs and their first two derivatives.
 
     ``values``, ``rates``, ``accelerations``: (m, 14) in the canonical order, SI units."""
-    params = params or ChainParameters()
+    params = params or ChainParameters.listing()
     t, (q, qd, qdd) = _as_inputs(time, values, rates, accelerations)
     m = len(t)
     zero = np.zeros((m, 3))

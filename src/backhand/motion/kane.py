@@ -19,17 +19,10 @@ from backhand.mechanics import cache, codegen
 from backhand.motion import kane_derivation
 from backhand.motion.chain import LOADED_BODIES, ChainParameters, ChainState
 from backhand.motion.external import ResolvedLoads
+from backhand.parameters import listing
 
-_PARAMETER_FIELDS = {
-    "MB": "upper_arm_mass_kg", "MC": "forearm_mass_kg", "MD": "hand_mass_kg",
-    "IB1": "upper_arm_inertia_1_kg_m2", "IB2": "upper_arm_inertia_2_kg_m2",
-    "IB3": "upper_arm_inertia_3_kg_m2",
-    "IC1": "forearm_inertia_1_kg_m2", "IC2": "forearm_inertia_2_kg_m2", "IC3": "forearm_inertia_3_kg_m2",
-    "ID1": "hand_inertia_1_kg_m2", "ID2": "hand_inertia_2_kg_m2", "ID3": "hand_inertia_3_kg_m2",
-    "L2": "thorax_to_shoulder_m", "L3": "shoulder_to_upper_arm_com_m", "L4": "upper_arm_length_m",
-    "L6": "elbow_to_forearm_com_m", "L7": "forearm_length_m", "L9": "wrist_to_hand_com_m",
-    "L35": "hand_com_offset_m", "G": "gravity_m_s2",
-}
+_PARAMETER_FIELDS = {symbol: path.removeprefix("chain.") for path, symbol in listing.CHAIN.items()}
+_COLUMN = {symbol: column for column, symbol in listing.JOINT_LOADS.items()}
 
 
 SOURCES = ("motion/kane.py", "motion/kane_derivation.py", "motion/columns.py")  # all that shapes the module
@@ -103,7 +96,7 @@ def parameter_vector(params: ChainParameters) -> np.ndarray:
 
 def evaluate(state: ChainState, params: ChainParameters,
              loads: dict[str, ResolvedLoads]) -> dict[str, np.ndarray]:
-    """The 14 joint loads by the listing's names, each (m,)."""
+    """The 14 joint loads by their column names (:data:`backhand.parameters.listing.JOINT_LOADS`), each (m,)."""
     q, qd, qdd = state.inputs
     m = len(state)
     rows = [q.T, qd.T, qdd.T, np.repeat(parameter_vector(params)[:, None], m, axis=1)]
@@ -119,4 +112,4 @@ def evaluate(state: ChainState, params: ChainParameters,
         rows += [res.total_force.T, kin.to_body(arm).T, couple.T]
     x = np.ascontiguousarray(np.vstack(rows))
     out = compiled().joint_loads(x)
-    return dict(zip(kane_derivation.UNKNOWNS, out, strict=True))
+    return {_COLUMN[symbol]: row for symbol, row in zip(kane_derivation.UNKNOWNS, out, strict=True)}

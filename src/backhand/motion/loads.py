@@ -41,18 +41,9 @@ from backhand.errors import InputError
 from backhand.motion import kane, newton_euler
 from backhand.motion.chain import ChainParameters, ChainState
 from backhand.motion.external import ExternalLoads
+from backhand.parameters import listing
 
-COLUMNS: tuple[tuple[str, str], ...] = (
-    ("elbow_force_x_n", "FEX"), ("elbow_force_y_n", "FEY"), ("elbow_force_z_n", "FEZ"),
-    ("elbow_force_n", "FE"),
-    ("wrist_force_x_n", "FWX"), ("wrist_force_y_n", "FWY"), ("wrist_force_z_n", "FWZ"),
-    ("wrist_force_n", "FW"),
-    ("shoulder_torque_external_rotation_nm", "TORB1"), ("shoulder_torque_horizontal_adduction_nm", "TORB2"),
-    ("shoulder_torque_flexion_nm", "TORB3"),
-    ("elbow_torque_supination_nm", "TORC1"), ("elbow_torque_adduction_nm", "TORC2"),
-    ("elbow_torque_flexion_nm", "TORC3"),
-    ("wrist_torque_ulnar_deviation_nm", "TORD2"), ("wrist_torque_flexion_nm", "TORD3"),
-)
+COLUMNS: tuple[tuple[str, str], ...] = tuple(listing.JOINT_LOADS.items())  # (column, listing name)
 METHODS = ("kane", "newton-euler")
 
 
@@ -74,27 +65,28 @@ def joint_loads(state: ChainState, params: ChainParameters | None = None,
         raw = kane.evaluate(state, params, loads)
     else:
         raw = _from_reactions(state, newton_euler.joint_reactions(state, params, loads))
-    raw["FE"] = np.sqrt(raw["FEX"] ** 2 + raw["FEY"] ** 2 + raw["FEZ"] ** 2)
-    raw["FW"] = np.sqrt(raw["FWX"] ** 2 + raw["FWY"] ** 2 + raw["FWZ"] ** 2)
+    for joint in ("elbow", "wrist"):
+        raw[f"{joint}_force_n"] = np.sqrt(sum(raw[f"{joint}_force_{a}_n"] ** 2 for a in "xyz"))
     index = pd.Index(state.time, name="time_s")
-    frame = pd.DataFrame({name: raw[code] for name, code in COLUMNS}, index=index)
+    frame = pd.DataFrame({name: raw[name] for name, _ in COLUMNS}, index=index)
     frame.attrs["method"] = method
     return frame
 
 
 def _from_reactions(state: ChainState, reactions) -> dict[str, np.ndarray]:
-    """Body-axis components of the Newton-Euler joint reactions, by the listing's names."""
+    """Body-axis components of the Newton-Euler joint reactions, by column name."""
     upper_arm, forearm, hand = (state.bodies[b] for b in ("upper_arm", "forearm", "hand"))
     fe = forearm.to_body(reactions["elbow"][0])
     fw = hand.to_body(reactions["wrist"][0])
     tb = upper_arm.to_body(reactions["shoulder"][1])
     tc = forearm.to_body(reactions["elbow"][1])
     td = hand.to_body(reactions["wrist"][1])
-    out = {f"FE{a}": fe[:, i] for i, a in enumerate("XYZ")}
-    out.update({f"FW{a}": fw[:, i] for i, a in enumerate("XYZ")})
-    out.update({f"TORB{i + 1}": tb[:, i] for i in range(3)})
-    out.update({f"TORC{i + 1}": tc[:, i] for i in range(3)})
-    out.update({"TORD2": td[:, 1], "TORD3": td[:, 2]})
+    out = {f"elbow_force_{a}_n": fe[:, i] for i, a in enumerate("xyz")}
+    out.update({f"wrist_force_{a}_n": fw[:, i] for i, a in enumerate("xyz")})
+    shoulder = ("external_rotation", "horizontal_adduction", "flexion")
+    out.update({f"shoulder_torque_{name}_nm": tb[:, i] for i, name in enumerate(shoulder)})
+    out.update({f"elbow_torque_{name}_nm": tc[:, i] for i, name in enumerate(("supination", "adduction", "flexion"))})
+    out.update({"wrist_torque_ulnar_deviation_nm": td[:, 1], "wrist_torque_flexion_nm": td[:, 2]})
     return out
 
 

@@ -280,7 +280,7 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
                 time_s=None) -> Reconstruction:
     """The reconstructed histories of one trial (see the module notes)."""
     priors = priors or Priors()
-    params = params or ChainParameters()
+    params = params or ChainParameters.listing()
     if targets.racket not in RACKET_GEOMETRY:
         raise InputError("trial.racket", f"unknown racket {targets.racket!r}",
                          f"choose one of {', '.join(RACKET_GEOMETRY)}")

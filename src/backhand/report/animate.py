@@ -419,11 +419,11 @@ def run_from_folder(folder: Path, trial: int | None = None) -> RunForDrawing:
     else:
         raise InputError("--from", f"no {stem}-series.parquet or .csv in {folder}", "write it with simulate --out")
     options = parameters.get("options", {})
-    gravity = ChainParameters().gravity_m_s2 if options.get("options.gravity", True) else 0.0
+    gravity = ChainParameters.listing().gravity_m_s2 if options.get("options.gravity", True) else 0.0
     if options.get("options.body") == "subject":
         chain = subject_body(gravity)[0]
     else:
-        chain = ChainParameters(gravity_m_s2=gravity)
+        chain = ChainParameters.listing(gravity_m_s2=gravity)
     # The racket is re-read from its preset with the overrides the run recorded (write_outputs
     # keeps them), so the geometry drawn is the geometry simulated.
     racket = load_racket(parameters["racket"], parameters.get("racket_overrides") or None)

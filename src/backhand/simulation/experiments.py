@@ -60,10 +60,14 @@ def _contact(m, values: dict, y0, plan: InputPlan, event: str, rtol: float, atol
 
 
 def plate(speed: float, ball_name: str = "pro-penn-titanium", *, damping: bool = True, ramp_s: float | None = None,
-          rtol: float = 1e-9, atol: float = 1e-12) -> dict:
-    """A ball fired normally at a rigid force plate (5.5.2)."""
+          overrides: dict | None = None, rtol: float = 1e-9, atol: float = 1e-12) -> dict:
+    """A ball fired normally at a rigid force plate (5.5.2); ``overrides``: ``ball.*`` paths."""
     speed = _check_speed(speed)
-    ball = load_ball(ball_name, {"force_ramp_s": ramp_s} if ramp_s else None)
+    racket_overrides, ball_overrides = split_overrides(overrides)
+    if racket_overrides:
+        raise InputError(f"racket.{next(iter(racket_overrides))}", "the force plate has no racket",
+                         "give ball.* paths only")
+    ball = load_ball(ball_name, ball_overrides | ({"force_ramp_s": ramp_s} if ramp_s else {}))
     m = model("plate")
     values, plan = _ball_values(ball, speed)
     if not damping:

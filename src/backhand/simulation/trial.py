@@ -179,7 +179,7 @@ def subject_body(gravity_m_s2: float) -> tuple[ChainParameters, dict[str, dict[s
     longest_first = lambda i: (i[2], i[0], i[1])  # noqa: E731  (lateral, frontal, long) -> listing 1, 2, 3
     ia, ib, ic = longest_first(torso["inertia_kgm2"]), longest_first(arm["fixed_inertia_kgm2"]), longest_first(
         fore["fixed_inertia_kgm2"])
-    chain = ChainParameters(
+    chain = ChainParameters.listing(
         thorax_mass_kg=torso["mass_kg"], upper_arm_mass_kg=arm["fixed_mass_kg"], forearm_mass_kg=fore["fixed_mass_kg"],
         hand_mass_kg=hand["mass_kg"],
         thorax_inertia_1_kg_m2=ia[0], thorax_inertia_2_kg_m2=ia[1], thorax_inertia_3_kg_m2=ia[2],
