@@ -59,6 +59,8 @@ EXACT: dict[str, tuple] = {
     "racket_handle_angle_3_rad": ("handle orientation in the hand, angle 3 (first)", "rad", *DEG),
     "racket_handle_angle_2_rad": ("handle orientation in the hand, angle 2", "rad", *DEG),
     "racket_handle_angle_1_rad": ("handle orientation in the hand, angle 1 (last)", "rad", *DEG),
+    "ball_force_n": ("ball-string force", "N"),
+    "ball_penetration_m": ("ball penetration into the strings", "m", *MM),
 }
 
 # Families: a pattern with named groups -> (name with {groups}, unit[, display unit, scale]).
