@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -256,14 +257,22 @@ def _reference_phase(problem: Problem, p, y, t0, phase: Phase, origin):
     return ts, ys, t_stop, np.asarray(y_stop, float), (phase.until if fired else None), n_rhs
 
 
-def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float]], backend: str = "compiled",
-                workers: int | None = None) -> list[Solution]:
+def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float] | Problem], backend: str = "compiled",
+                workers: int | None = None, then: Callable[[int, Solution], Any] | None = None) -> list:
     """One problem solved for many sets of run-time parameter values (names checked before any
-    run), one integration per thread on every core (the compiled integrator releases the GIL)."""
-    problems = [problem.with_parameters(values) for values in parameter_sets]
-    problem.packed_inputs  # noqa: B018 (pack once, before the threads share it)
+    run; a prepared variant of the problem may stand for a set), one integration per thread on
+    every core: the compiled integrator releases the GIL. ``then(index, solution)``, when given,
+    runs in the worker too and its results are returned instead of the solutions."""
+    problems = [p if isinstance(p, Problem) else problem.with_parameters(p) for p in parameter_sets]
+    for p in problems:
+        p.packed_inputs  # noqa: B018 (pack each once, before the threads share them)
+    finish = then or (lambda _, solution: solution)
+
+    def one(k: int):
+        return finish(k, solve(problems[k], backend))
+
     workers = workers or os.cpu_count() or 1
     if workers == 1 or len(problems) < 2 or backend != "compiled":
-        return [solve(p, backend) for p in problems]
+        return [one(k) for k in range(len(problems))]
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(lambda p: solve(p, backend), problems))
+        return list(pool.map(one, range(len(problems))))

@@ -63,9 +63,10 @@ _OPTIONS = {
 }
 SPECS = {**_CHAIN, **_GRIP, **_WOBBLING, "instrument.accelerometer_from_pin_m": Spec("positive", "m", maximum=0.5),
          **_OPTIONS}
-TRIAL_GRIP = tuple(path for path in _GRIP if path.split(".")[1].startswith(("hypothenar_s", "thenar_s", "hypothenar_d",
-                                                                              "thenar_d", "torsion", "hypothenar_p",
-                                                                              "thenar_p")))
+# The grip values a trial file holds (Table 4.7); the rest of grip.* is the listing's geometry.
+TRIAL_GRIP = ("grip.hypothenar_stiffness_n_m", "grip.thenar_stiffness_n_m", "grip.hypothenar_damping_ns_m2",
+              "grip.thenar_damping_ns_m2", "grip.torsion_stiffness_nm_rad", "grip.torsion_damping_nms_rad",
+              "grip.hypothenar_preload_n", "grip.thenar_preload_n")
 DEFAULTS_SCHEMA = Schema("defaults", {path: spec for path, spec in SPECS.items() if path not in TRIAL_GRIP})
 # The listing's wobbling springs (KB, CB; KC, CC), used with options.wobbling_springs = listing.
 LISTING_WOBBLING_SPRINGS = {"upper_arm": (0.5e8, 35.0), "forearm": (3.0e8, 60.0)}

@@ -167,9 +167,9 @@ def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: fl
     racket_overrides, ball_overrides = split_overrides(overrides)
     racket = load_racket(racket_name, racket_overrides)
     ball = load_ball(ball_name, ball_overrides)
-    impact = StringbedImpact(None, racket, ball, point, speed, angle_deg, plane)  # type: ignore[arg-type]
+    normal_speed = speed * math.cos(math.radians(angle_deg))
     values = racket_values(racket, point)
-    ball_values, plan = _ball_values(ball, impact.normal_speed)
+    ball_values, plan = _ball_values(ball, normal_speed)
     values.update(ball_values)
     if not friction:
         values.update({f"ball.friction_mu.{r}_{c}": 0.0 for r, c in POINTS})
@@ -179,9 +179,9 @@ def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: fl
     theta = math.radians(angle_deg)
     tangent_axis = "ball.z" if plane == "longitudinal" else "ball.x"
     y0 = m.state(q={"ball.x": lateral, "ball.z": along},
-                 u={"ball.y": -impact.normal_speed, tangent_axis: speed * math.sin(theta)})
-    problem = _contact(m, values, y0, plan, "ball_leaves", rtol, atol)
-    return replace(impact, problem=problem)
+                 u={"ball.y": -normal_speed, tangent_axis: speed * math.sin(theta)})
+    return StringbedImpact(_contact(m, values, y0, plan, "ball_leaves", rtol, atol), racket, ball, point, speed,
+                           angle_deg, plane)
 
 
 def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, angle_deg: float = 0.0,
@@ -191,12 +191,13 @@ def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, ang
     return impact.summarise(solve(impact.problem))
 
 
-def stringbed_impact_batch(impact: StringbedImpact, racket_overrides: list[dict]) -> list[dict]:
-    """One prepared impact for many sets of racket values, solved on every core."""
-    variants = [impact.with_racket(o) for o in racket_overrides]
-    solutions = solve_batch(impact.problem, [dict(zip(impact.problem.model.parameters, v.problem.parameters,
-                                                      strict=True)) for v in variants])
-    return [v.summarise(s) for v, s in zip(variants, solutions, strict=True)]
+def stringbed_impact_batch(impact: StringbedImpact, racket_overrides: list[dict],
+                           workers: int | None = None) -> list[dict]:
+    """One prepared impact for many sets of racket values (all validated before any run), on every
+    core: each thread solves and summarises its impacts (integration and outputs release the GIL)."""
+    variants = [impact.with_racket(o) for o in racket_overrides]  # validated before any run
+    return solve_batch(impact.problem, [v.problem for v in variants], workers=workers,
+                       then=lambda k, solution: variants[k].summarise(solution))
 
 
 def static_load(racket_name: str, point: tuple[int, int], mass_kg: float, *, overrides: dict | None = None,
