@@ -68,12 +68,11 @@ def plate(speed: float, ball_name: str = "pro-penn-titanium", *, damping: bool =
         raise InputError(f"racket.{next(iter(racket_overrides))}", "the force plate has no racket",
                          "give ball.* paths only")
     ball = load_ball(ball_name, ball_overrides | ({"force_ramp_s": ramp_s} if ramp_s else {}))
-    m = model("plate")
-    values, plan = _ball_values(ball, speed)
+    problem = plate_problem(ball, speed, rtol, atol)
     if not damping:
-        values["ball.contact_damping_ns_m"] = 0.0
-    plan.constants.update(gravity("z"))
-    solution = solve(_contact(m, values, m.state(u={"ball.x": -speed}), plan, "ball_leaves", rtol, atol))
+        problem = problem.with_parameters({"ball.contact_damping_ns_m": 0.0})
+    solution = solve(problem)
+    m, values = problem.model, dict(zip(problem.model.parameters, problem.parameters, strict=True))
     trace = solution.outputs()
     return {
         "speed_in_m_s": speed,
@@ -85,6 +84,14 @@ def plate(speed: float, ball_name: str = "pro-penn-titanium", *, damping: bool =
         "speed_within_fitted_range": speed_in_fitted_range(ball, speed),
         "trace": trace[["time_s", "ball_force_n", "ball_penetration_m"]],
     }
+
+
+def plate_problem(ball: Preset, speed: float, rtol: float = 1e-9, atol: float = 1e-12) -> Problem:
+    """The ball fired along -x at the plate at ``speed`` until it leaves."""
+    m = model("plate")
+    values, plan = _ball_values(ball, speed)
+    plan.constants.update(gravity("z"))
+    return _contact(m, values, m.state(u={"ball.x": -speed}), plan, "ball_leaves", rtol, atol)
 
 
 def racket_values(racket, point: tuple[int, int]) -> dict[str, float]:
@@ -300,24 +307,29 @@ def two_body_modes(racket) -> dict:
     return out
 
 
+def hammer_problem(racket: Preset, mode: str, peak_force_n: float = 50.0, pulse_s: float = 5e-4,
+                   duration_s: float = 0.1, sample_dt: float = 5e-5) -> Problem:
+    """The suspended frame struck by a half-sine hammer pulse on the handle point, in or out of plane."""
+    m = model("frame-suspended")
+    direction = {"out_of_plane": (0.0, 1.0, 0.0), "in_plane": (1.0, 0.0, 0.0)}[mode]
+    values = frame_parameters(racket) | {f"hammer.direction_{i}": d for i, d in zip((1, 2, 3), direction, strict=True)}
+    grid_dt = 1e-6
+    t_grid = np.arange(0.0, duration_s + grid_dt, grid_dt)
+    pulse = np.where(t_grid < pulse_s, peak_force_n * np.sin(np.pi * t_grid / pulse_s), 0.0)
+    plan = InputPlan(columns={"hammer.force_n": pulse}, constants={f"gravity.{a}": 0.0 for a in "xyz"},
+                     grid_t0=0.0, grid_dt=grid_dt)
+    return Problem(m, m.parameter_vector(values), m.state(), plan, duration_s,
+                   settings=Settings(rtol=1e-9, atol=1e-12, sample_dt=sample_dt, h_max=2e-5))
+
+
 def hammer_test(racket_name: str, mode: str, *, overrides: dict | None = None, peak_force_n: float = 50.0,
                 pulse_s: float = 5e-4, duration_s: float = 0.1, sample_dt: float = 5e-5) -> dict:
     """The impact-hammer test of 5.4.2, simulated: a half-sine force pulse on the handle point,
     in (mode 'in_plane') or out of ('out_of_plane') the plane of the face, and the handle's
     acceleration along the blow. Frequency from the zero-padded spectrum; half-life from the
     decay of the acceleration envelope after the pulse."""
-    racket = load_racket(racket_name, overrides)
-    m = model("frame-suspended")
-    direction = {"out_of_plane": (0.0, 1.0, 0.0), "in_plane": (1.0, 0.0, 0.0)}[mode]
-    values = frame_parameters(racket) | {f"hammer.direction_{i}": d for i, d in zip((1, 2, 3), direction, strict=True)}
-    p = m.parameter_vector(values)
-    grid_dt = 1e-6
-    t_grid = np.arange(0.0, duration_s + grid_dt, grid_dt)
-    pulse = np.where(t_grid < pulse_s, peak_force_n * np.sin(np.pi * t_grid / pulse_s), 0.0)
-    plan = InputPlan(columns={"hammer.force_n": pulse}, constants={f"gravity.{a}": 0.0 for a in "xyz"},
-                     grid_t0=0.0, grid_dt=grid_dt)
-    solution = solve(Problem(m, p, m.state(), plan, duration_s,
-                             settings=Settings(rtol=1e-9, atol=1e-12, sample_dt=sample_dt, h_max=2e-5)))
+    solution = solve(hammer_problem(load_racket(racket_name, overrides), mode, peak_force_n, pulse_s, duration_s,
+                                    sample_dt))
     trace = solution.outputs(grid_only=True)
     times = trace["time_s"].to_numpy()
     axis = 2 if mode == "out_of_plane" else 1
