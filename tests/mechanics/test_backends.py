@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from backhand.mechanics.model import InputPlan, Ramp
-from backhand.mechanics.problem import Problem, Settings, solve
+from backhand.mechanics.problem import Problem, solve
 from backhand.models import rigs
 from backhand.parameters.ball import load_ball
 from backhand.parameters.racket import load_racket
