@@ -293,6 +293,35 @@ def torque_limit_violations(time_s, angle_rad, velocity_rad_s, torque_nm, joint:
     return pd.concat(frames, ignore_index=True).sort_values("time_s", ignore_index=True)
 
 
+def torque_ratios(angle_rad, velocity_rad_s, torque_nm, joint: str, movement: str, opposite: str | None = None,
+                  strength: dict[str, TorqueParameters] | None = None) -> dict[str, dict[str, np.ndarray]]:
+    """Per sample, the net torque as a fraction of the maximum voluntary torque, split by direction.
+
+    Same sign convention as :func:`torque_limit_violations`: ``angle_rad``, ``velocity_rad_s`` and
+    ``torque_nm`` are positive in the sense of ``movement``. Returns ``{movement_name: {"mask",
+    "ratio", "torque_nm", "max_torque_nm", "velocity_rad_s"}}`` for ``movement`` and its opposite;
+    ``mask`` marks the samples whose torque acts in that direction, the other arrays hold those
+    samples only. Where the subject can produce no torque at all (angle outside the parabola, or
+    concentric faster than w_max) and some is demanded, the ratio is ``inf``.
+    ``strength``: one joint's movements (default: the bundled preset's)."""
+    joint, movement = movement_key(joint, movement)
+    opposite = OPPOSITE.get(movement) if opposite is None else movement_key(joint, opposite)[1]
+    strength = strength if strength is not None else load_strength()[joint]
+    angle, velocity, torque = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
+                                                    (angle_rad, velocity_rad_s, torque_nm)))
+    out = {}
+    for name, sign in ((movement, 1.0), (opposite, -1.0)):
+        along = sign * torque > 0
+        magnitude = sign * torque[along]
+        speed = sign * velocity[along]
+        limit = max_voluntary_torque(strength[name], angle[along], speed)
+        with np.errstate(divide="ignore"):
+            ratio = np.where(limit > 0, magnitude / np.where(limit > 0, limit, 1.0), np.inf)
+        out[name] = {"mask": along, "ratio": ratio, "torque_nm": magnitude, "max_torque_nm": limit,
+                     "velocity_rad_s": speed}
+    return out
+
+
 # ---------------------------------------------------------------------------------------------
 # Figure 4.16
 

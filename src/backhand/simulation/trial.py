@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,7 @@ from backhand.mechanics.problem import Phase, Problem, Settings, solve
 from backhand.models.backhand import model
 from backhand.motion import rotations
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
+from backhand.motion.columns import INDEX
 from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.motion.loads import joint_loads
 from backhand.motion.trials import Trial, load_trial
@@ -46,6 +47,7 @@ from backhand.parameters.racket import (
     racket_parameters,
     split_overrides,
 )
+from backhand.simulation.strength_check import strength_check
 
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
@@ -403,22 +405,32 @@ def _rename_force_columns(frame: pd.DataFrame, prefix: str) -> pd.DataFrame:
     return frame.rename(columns={c: f"{prefix}{c}" for c in frame.columns if c != "time_s"})
 
 
-def simulate(setup: Setup) -> BackhandResult:
-    """Run a prepared setup."""
+def _no_ball(setup: Setup) -> Setup:
+    """The same run without the ball: the swing's own loads, the baseline of the impact's."""
+    return replace(setup, parameters=setup.parameters.with_overrides({"options.ball": False}))
+
+
+def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
+    """Run a prepared setup. With ``no_ball_baseline`` (and a ball and racket in the run) the racket
+    group is also solved without the ball, on a second thread, for the ``no_ball_*`` and
+    ``impact_increment_*`` keys of the summary."""
     timings = {}
     started = time.perf_counter()
     grid = _grid(setup.end_s)
     chain_fine = chain_state_from_motion(setup.trial.motion, grid, setup.chain)
     samples = np.round(np.arange(0.0, setup.end_s + 1e-12, setup.sample_s), 12)
     timings["kinematics_s"] = time.perf_counter() - started
+    with_racket = bool(setup.options["options.racket"])
+    baseline = no_ball_baseline and with_racket and bool(setup.options["options.ball"])
 
     # The racket group's integration releases the GIL: the wobbling masses and the output-grid
     # kinematics are computed meanwhile on this thread (models loaded first: one compiler at a time).
     model("backhand-racket"), model("backhand-wobbling-mass")
-    racket_out = {}
-    with ThreadPoolExecutor(max_workers=1) as pool:
+    racket_out, no_ball_out = {}, {}
+    with ThreadPoolExecutor(max_workers=2) as pool:
         started = time.perf_counter()
-        racket_job = pool.submit(run_racket, setup, chain_fine) if setup.options["options.racket"] else None
+        racket_job = pool.submit(run_racket, setup, chain_fine) if with_racket else None
+        no_ball_job = pool.submit(run_racket, _no_ball(setup), chain_fine) if baseline else None
         chain = chain_state_from_motion(setup.trial.motion, samples, setup.chain)
         upper = run_wobbling(setup, chain_fine, "upper_arm")
         fore = run_wobbling(setup, chain_fine, "forearm")
@@ -426,22 +438,30 @@ def simulate(setup: Setup) -> BackhandResult:
         if racket_job is not None:
             racket_out = racket_job.result()
             timings["racket_s"] = time.perf_counter() - started
+        if no_ball_job is not None:
+            no_ball_out = no_ball_job.result()
+            timings["no_ball_racket_s"] = time.perf_counter() - started
     racket = racket_out.get("series")
     if racket is not None and len(racket) != len(samples):
         raise RuntimeError("racket samples do not match the output grid")
     started = time.perf_counter()
-    loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore),
-                        method=setup.options["options.joint_load_method"])
+    method = setup.options["options.joint_load_method"]
+    loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
     timings["joint_loads_s"] = time.perf_counter() - started
 
     columns = {"time_s": samples}
     columns.update({name: loads[name].to_numpy() for name in loads.columns})
+    columns["elbow_torque_humeral_flexion_nm"] = humeral_flexion_torque(chain, loads)
     for segment, frame in (("upper_arm", upper), ("forearm", fore)):
         columns.update({f"{segment}_{c}": frame[c].to_numpy() for c in frame.columns if c.startswith("wobbling_")})
     if racket is not None:
         columns.update({c: racket[c].to_numpy() for c in racket.columns if c != "time_s"})
     series = pd.DataFrame(columns)
     summary = loading_summary(setup, series, racket_out)
+    summary.update(strength_summary(chain, series, summary["warnings"]))
+    if no_ball_out:
+        no_ball_series = _no_ball_series(setup, chain, no_ball_out["series"], upper, fore, method)
+        summary.update(impact_separation(summary, no_ball_series))
     parameters = {"trial": setup.trial.number, "reconstructed": setup.trial.reconstructed,
                   "racket": setup.racket.name, "point": list(setup.point), "end_ms": setup.end_s * 1e3,
                   "sample_ms": setup.sample_s * 1e3, "rtol": setup.rtol, "atol": setup.atol,
@@ -450,6 +470,58 @@ def simulate(setup: Setup) -> BackhandResult:
     if racket_out:
         parameters["initial_grip_forces"] = {k: racket_out["values"][k] for k in INITIAL_FORCES}
     return BackhandResult(setup.trial.number, series, summary, parameters, timings)
+
+
+def humeral_flexion_torque(chain: ChainState, loads: pd.DataFrame) -> np.ndarray:
+    """The elbow's net torque about the humeral flexion axis B3 (the axis ABC3 turns about), beside
+    the listing's component along the forearm's C3."""
+    along_c = loads[["elbow_torque_supination_nm", "elbow_torque_adduction_nm", "elbow_torque_flexion_nm"]]
+    in_n = np.einsum("kij,kj->ki", chain.bodies["forearm"].rotation, along_c.to_numpy())
+    return np.einsum("ki,ki->k", in_n, chain.bodies["upper_arm"].axis(3))
+
+
+def strength_summary(chain: ChainState, series: pd.DataFrame, warnings: list[str]) -> dict[str, Any]:
+    """``torque_limit_violations``: every checked joint movement's peak torque ratio (6.2.5)."""
+    values, rates, _ = chain.inputs
+    angles = {name: values[:, i] for name, i in INDEX.items()}
+    speeds = {name: rates[:, i] for name, i in INDEX.items()}
+    entries, notes = strength_check(series["time_s"].to_numpy(), angles, speeds, series)
+    warnings.extend(notes)
+    exceeded = [f"{e['joint']} {e['movement']}" for e in entries if e["exceeds"]]
+    return {"torque_limit_violations": entries, "torque_limits_exceeded": exceeded}
+
+
+def _no_ball_series(setup: Setup, chain: ChainState, racket: pd.DataFrame, upper: pd.DataFrame,
+                    fore: pd.DataFrame, method: str) -> pd.DataFrame:
+    loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
+    columns = {"time_s": racket["time_s"].to_numpy()} | {name: loads[name].to_numpy() for name in loads.columns}
+    columns |= {c: racket[c].to_numpy() for c in ("grip_hypothenar_force_n", "grip_thenar_force_n")}
+    return pd.DataFrame(columns)
+
+
+IMPACT_MEASURES = {  # summary key -> (no-ball series column, how its peak is taken)
+    "mijf_n": ("elbow_force_n", "max"),
+    "mfet_nm": ("elbow_torque_flexion_nm", "signed"),
+    "mpst_nm": ("elbow_torque_supination_nm", "signed"),
+    "peak_grip_hypothenar_n": ("grip_hypothenar_force_n", "max"),
+    "peak_grip_thenar_n": ("grip_thenar_force_n", "max"),
+}
+
+
+def impact_separation(summary: dict[str, Any], no_ball: pd.DataFrame) -> dict[str, float]:
+    """The swing's own peaks (``no_ball_*``: the same run without the ball) and what the impact adds
+    (``impact_increment_*``: the with-ball value minus the no-ball one). For the signed peaks (MFET,
+    MPST) ``impact_increment_magnitude_*`` also compares magnitudes, since the two peaks can have
+    opposite signs."""
+    out = {}
+    for key, (column, kind) in IMPACT_MEASURES.items():
+        values = no_ball[column].to_numpy()
+        peak = float(values.max()) if kind == "max" else _signed_peak(values)
+        out[f"no_ball_{key}"] = peak
+        out[f"impact_increment_{key}"] = summary[key] - peak
+        if kind == "signed":
+            out[f"impact_increment_magnitude_{key}"] = abs(summary[key]) - abs(peak)
+    return out
 
 
 def _signed_peak(values: np.ndarray) -> float:
