@@ -21,6 +21,10 @@ def register(subparsers) -> None:
     sim.add_argument("--rtol", type=float, default=1e-7, help="relative tolerance (listing RELERR 1e-7)")
     sim.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (listing ABSERR 1e-8)")
     sim.add_argument("--out", metavar="DIR", help="write time series (CSV, Parquet), summary and figures here")
+    sim.add_argument("--ensemble", type=int, metavar="N",
+                     help="also run N plausible reconstructions of the trial's motion and report each loading "
+                          "measure's 5, 50, 95 %% values (mpst_range_nm, ...)")
+    sim.add_argument("--seed", type=int, default=0, help="random seed of --ensemble (default 0)")
     sim.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     sim.set_defaults(handler=_simulate)
 
@@ -39,12 +43,21 @@ def _simulate(args) -> int:
     result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=overrides,
                             end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol)
     summary = dict(result.summary)
+    if args.ensemble is not None:
+        from backhand.motion.trials import load_trial
+        from backhand.simulation.ensemble import run_ensemble
+
+        summary.update(run_ensemble(load_trial(args.trial), args.ensemble, args.seed, racket=args.racket,
+                                    point=args.point, overrides=overrides, end_ms=args.end_ms,
+                                    sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol))
     if args.out:
         from backhand.report.backhand import write_outputs
 
         summary["outputs"] = write_outputs(result, Path(args.out), overrides)
     text = "\n".join([f"trial {summary['trial']} (RECONSTRUCTED motion), racket {summary['racket']}, "
-                      f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS])
+                      f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS]
+                     + [f"  {k} (5, 50, 95 %): " + ", ".join(f"{v:.4g}" for v in summary[k])
+                        for k in ("mpst_range_nm", "mijf_range_n", "mfet_range_nm", "mwmf_range_n") if k in summary])
     emit(summary, args.json, text)
     return 0
 

@@ -15,7 +15,7 @@ impact conditions (docs/trials.md). Every trial says so in ``reconstructed`` and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -120,6 +120,12 @@ class Trial:
         if not self._with_motion:
             raise InputError("trial.motion", "loaded without motion", "call load_trial(n) to read it")
         return JointAngleHistory.from_csv(self.motion_path, noise_sd=0.0)
+
+    def with_motion(self, motion: JointAngleHistory, description: str | None = None) -> Trial:
+        """This trial driven by another joint-angle history (an ensemble member, a user's data)."""
+        copy = replace(self, description=description or self.description, _with_motion=True)
+        copy.__dict__["motion"] = motion  # fills the cached property
+        return copy
 
     def chain_state(self, time_s, params: ChainParameters | None = None) -> ChainState:
         """The prescribed chain's kinematics at ``time_s`` (s, impact at 0)."""

@@ -1,0 +1,70 @@
+"""The ensemble of plausible reconstructions: every member meets the impact constraints, the
+same seed gives the same members, and the ranges are the members' percentiles."""
+
+import numpy as np
+import pytest
+
+from backhand.motion.chain import ChainParameters, chain_state_from_motion
+from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, _impact_point_offset, racket_rotation
+from backhand.motion.rotations import matrix
+from backhand.motion.trials import load_trial, trial_targets
+from backhand.simulation import ensemble
+
+
+@pytest.fixture(scope="module")
+def trial36():
+    return load_trial(36)
+
+
+@pytest.fixture(scope="module")
+def members36(trial36):
+    return ensemble.members(trial36, 3, seed=7)
+
+
+def test_every_member_meets_the_impact_constraints(trial36, members36):
+    nominal = trial_targets(trial36)
+    velocity_sd = ensemble.UNCERTAINTY["racket_velocity_m_s"][0]
+    params = ChainParameters.listing()
+    for m in members36:
+        state = chain_state_from_motion(m.motion, np.array([0.0]), params)
+        hand = state.bodies["hand"]
+        offset = _impact_point_offset(m.targets, params)
+        point = hand.point(offset)
+        # the impact point at the ball, the racket face as the member's face angles, its velocity drawn
+        assert np.allclose(point.position[0], trial36.ball_position_m, atol=1e-6)
+        # the face normal E2 as the member's tilt and yaw say (the elevation turns about the normal)
+        normal = (hand.rotation[0] @ matrix(*GRIP_ORIENTATION_RAD))[:, 1]
+        expected = racket_rotation(0.0, m.targets.face_tilt_rad, m.targets.face_yaw_rad)[:, 1]
+        assert np.allclose(normal, expected, atol=1e-6)
+        assert np.allclose(point.velocity[0], m.targets.racket_velocity_m_s, atol=2e-3)
+        # the drawn conditions stay within the documented uncertainty (cut at CLIP_SD)
+        drawn = np.asarray(m.targets.racket_velocity_m_s) - np.asarray(nominal.racket_velocity_m_s)
+        assert np.all(np.abs(drawn) <= ensemble.CLIP_SD * velocity_sd + 1e-12)
+        assert np.any(np.abs(drawn) > 1e-6)  # and they were actually perturbed
+
+
+def test_members_differ_and_the_same_seed_repeats(trial36, members36):
+    again = ensemble.members(trial36, 3, seed=7)
+    other = ensemble.members(trial36, 1, seed=8)
+    for a, b in zip(members36, again, strict=True):
+        assert np.array_equal(a.motion.samples, b.motion.samples)
+    assert not np.allclose(members36[0].motion.samples, members36[1].motion.samples)
+    assert not np.allclose(members36[0].motion.samples, other[0].motion.samples)
+
+
+def test_ranges_are_the_members_percentiles_and_repeat_with_the_seed(trial36):
+    first = ensemble.run_ensemble(trial36, 2, seed=2)
+    second = ensemble.run_ensemble(trial36, 2, seed=2)
+    for key, measure in ensemble.MEASURES.items():
+        values = [r[measure] for r in first["ensemble"]["runs"]]
+        p5, median, p95 = first[key]
+        assert median == pytest.approx(np.median(values))
+        assert min(values) <= p5 <= median <= p95 <= max(values)
+        assert first[key] == second[key]
+
+
+def test_ensemble_size_is_checked(trial36):
+    from backhand.errors import InputError
+
+    with pytest.raises(InputError, match="ensemble"):
+        ensemble.members(trial36, 0)
