@@ -63,3 +63,17 @@ def test_humeral_flexion_torque_equals_the_forearm_component_when_the_elbow_is_n
     twisted[0, 11] = np.pi / 2  # full quarter-turn of the forearm about C1: B3 is then -C2 or +C2
     state = chain_state([0.0], twisted, np.zeros((1, 14)), np.zeros((1, 14)))
     assert abs(sim.humeral_flexion_torque(state, loads)[0]) == pytest.approx(2.0)
+
+
+def test_thesis_signs_flip_only_the_pronation_supination_torques(run36):
+    chain = sim.in_sign_convention(run36.summary, "chain")
+    thesis = sim.in_sign_convention(run36.summary | {"mpst_range_nm": [1.0, 2.0, 5.0]}, "thesis")
+    assert thesis["mpst_nm"] == pytest.approx(-chain["mpst_nm"])
+    assert thesis["no_ball_mpst_nm"] == pytest.approx(-chain["no_ball_mpst_nm"])
+    assert thesis["mpst_range_nm"] == [-5.0, -2.0, -1.0]  # still [p5, median, p95]
+    for key in ("mfet_nm", "mijf_n", "mwmf_n", "mfet_humeral_nm"):
+        assert thesis[key] == chain[key]
+    from backhand.errors import InputError
+
+    with pytest.raises(InputError, match="signs"):
+        sim.in_sign_convention(run36.summary, "anatomical")

@@ -25,6 +25,9 @@ def register(subparsers) -> None:
                      help="also run N plausible reconstructions of the trial's motion and report each loading "
                           "measure's 5, 50, 95 %% values (mpst_range_nm, ...)")
     sim.add_argument("--seed", type=int, default=0, help="random seed of --ensemble (default 0)")
+    sim.add_argument("--signs", choices=("chain", "thesis"), default="chain",
+                     help="sign of the pronation-supination torques: chain (supination positive, default) or "
+                          "thesis (section 3.4.2: pronation positive, as its negative MPST values)")
     sim.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     sim.set_defaults(handler=_simulate)
 
@@ -50,6 +53,9 @@ def _simulate(args) -> int:
         summary.update(run_ensemble(load_trial(args.trial), args.ensemble, args.seed, racket=args.racket,
                                     point=args.point, overrides=overrides, end_ms=args.end_ms,
                                     sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol))
+    from backhand.simulation.trial import in_sign_convention
+
+    summary = in_sign_convention(summary, args.signs)
     if args.out:
         from backhand.report.backhand import write_outputs
 
