@@ -11,7 +11,10 @@ REQUIRED_KEYS = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "b
 
 def register(subparsers) -> None:
     sim = subparsers.add_parser("simulate", help="the full backhand: ball impact to 50 ms after, elbow loads")
-    sim.add_argument("--trial", required=True, help="bundled trial: 1, 8, 24, 31, 36 or 56 (reconstructed)")
+    which = sim.add_mutually_exclusive_group(required=True)
+    which.add_argument("--trial", help="bundled trial: 1, 8, 24, 31, 36 or 56 (reconstructed)")
+    which.add_argument("--trial-file", metavar="FILE.toml",
+                       help="your own trial: a trial-36.toml-shaped file whose [motion] file names its CSV")
     sim.add_argument("--racket", help="racket preset or .toml file (default: the trial's)")
     sim.add_argument("--point", help="stringbed point R,C or 'centre' (default: the trial's)")
     sim.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -43,14 +46,19 @@ def _simulate(args) -> int:
         if not (math.isfinite(value) and 0 < value < 1e-2):
             raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
     overrides = parse_assignments(args.set)
-    result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=overrides,
+    from backhand.motion.trials import load_trial, load_trial_file
+
+    trial = load_trial_file(args.trial_file) if args.trial_file else load_trial(args.trial)
+    if args.ensemble is not None and not trial.reconstructed:
+        raise InputError("--ensemble", "this trial's motion is measured, not reconstructed",
+                         "run --ensemble on a reconstructed trial")
+    result = simulate_trial(trial, racket=args.racket, point=args.point, overrides=overrides,
                             end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol)
     summary = dict(result.summary)
     if args.ensemble is not None:
-        from backhand.motion.trials import load_trial
         from backhand.simulation.ensemble import run_ensemble
 
-        summary.update(run_ensemble(load_trial(args.trial), args.ensemble, args.seed, racket=args.racket,
+        summary.update(run_ensemble(trial, args.ensemble, args.seed, racket=args.racket,
                                     point=args.point, overrides=overrides, end_ms=args.end_ms,
                                     sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol))
     from backhand.simulation.trial import in_sign_convention
@@ -60,7 +68,8 @@ def _simulate(args) -> int:
         from backhand.report.backhand import write_outputs
 
         summary["outputs"] = write_outputs(result, Path(args.out), overrides)
-    text = "\n".join([f"trial {summary['trial']} (RECONSTRUCTED motion), racket {summary['racket']}, "
+    kind = "RECONSTRUCTED" if summary["reconstructed"] else "measured"
+    text = "\n".join([f"trial {summary['trial']} ({kind} motion), racket {summary['racket']}, "
                       f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS]
                      + [f"  {k} (5, 50, 95 %): " + ", ".join(f"{v:.4g}" for v in summary[k])
                         for k in ("mpst_range_nm", "mijf_range_n", "mfet_range_nm", "mwmf_range_n") if k in summary])

@@ -64,6 +64,8 @@ SCHEMA = presets.Schema(
         "reconstruction.face_yaw_deg": _S("real", "deg"),
         "reconstruction.wrist_flexion_after_impact_deg": _S("real", "deg"),
     },
+    # A user's trial file names its motion CSV (relative to the TOML); a bundled one has its own beside it.
+    optional={"motion.file": None},
 )
 
 
@@ -151,16 +153,37 @@ def load_trial(number: int | str, *, with_motion: bool = True) -> Trial:
         raise InputError("trial", f"unknown trial {number!r}",
                          f"choose one of {', '.join(str(t) for t in TRIAL_NUMBERS)}")
     p = presets.load("trials", trial_name(n), SCHEMA)
+    if int(p.values["trial.number"]) != n:
+        raise InputError("trial.number", f"file {trial_name(n)} holds trial {p.values['trial.number']:g}")
+    return _trial(p, _folder() / f"{trial_name(n)}-motion.csv", with_motion)
+
+
+def load_trial_file(path: str | Path, *, with_motion: bool = True) -> Trial:
+    """A user's own trial: a TOML file of the bundled ``trial-NN.toml`` shape whose ``[motion] file``
+    names the joint-angle CSV (backhand.motion.csvfile format), relative to the TOML file."""
+    path = Path(path)
+    if path.suffix != ".toml":
+        raise InputError("--trial-file", f"{str(path)!r} is not a .toml file", "give a trial file like trial-36.toml")
+    p = presets.load("trials", path, SCHEMA)
+    motion = p.values.get("motion.file")
+    if not isinstance(motion, str) or not motion:
+        raise InputError("motion.file", f"{path.name} names no motion file",
+                         'add [motion] file = "my-motion.csv" (relative to the trial file)')
+    motion_path = (path.parent / motion).resolve()
+    if with_motion and not motion_path.is_file():
+        raise InputError("motion.file", f"{motion_path} does not exist", "give the CSV's path relative to the TOML")
+    return _trial(p, motion_path, with_motion)
+
+
+def _trial(p: presets.Preset, motion_path: Path, with_motion: bool) -> Trial:
     v = p.values
 
     def vec(path):
         return np.array(v[path], dtype=float)
 
-    if int(v["trial.number"]) != n:
-        raise InputError("trial.number", f"file {trial_name(n)} holds trial {v['trial.number']:g}")
     grip = GripParameters(**{k: float(x) for k, x in p.section("grip").items()})
     return Trial(
-        number=n, name=p.name, description=p.description, reconstructed=bool(v["reconstructed"]),
+        number=int(v["trial.number"]), name=p.name, description=p.description, reconstructed=bool(v["reconstructed"]),
         racket=v["trial.racket"], string_tension_lbs=v["trial.string_tension_lbs"],
         groundstroke=v["trial.groundstroke"], impact_point=v["trial.impact_point"],
         impact_location_code=int(v["trial.impact_location_code"]),
@@ -173,7 +196,7 @@ def load_trial(number: int | str, *, with_motion: bool = True) -> Trial:
         racket_in_hand_orientation_rad=vec("racket_in_hand.orientation_rad"),
         face_tilt_deg=v["reconstruction.face_tilt_deg"], face_yaw_deg=v["reconstruction.face_yaw_deg"],
         wrist_flexion_after_impact_deg=v["reconstruction.wrist_flexion_after_impact_deg"],
-        motion_path=_folder() / f"{trial_name(n)}-motion.csv", sources=dict(p.sources), preset=p,
+        motion_path=motion_path, sources=dict(p.sources), preset=p,
         _with_motion=with_motion,
     )
 
