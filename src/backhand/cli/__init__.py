@@ -16,6 +16,7 @@ from backhand.cli import (
     animate,
     bench,
     experiment,
+    identify,
     motion,
     parameters,
     presets,
@@ -26,7 +27,8 @@ from backhand.cli import (
 )
 from backhand.errors import InputError
 
-COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench, regenerate)
+COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench, regenerate,
+                   identify)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -331,6 +331,10 @@ class _Targeted:
             raise _TargetReached
         return out
 
+    @property
+    def best_score(self) -> float:
+        return self.inner.best_score
+
     def close(self):
         self.inner.close()
 
@@ -383,6 +387,8 @@ def _anneal(evaluate, u0, rng, sa: SASettings, _seed):
 
 # -- modern methods ---------------------------------------------------------------------------------
 
+LSQ_STARTS = 64  # Latin hypercube starts after the given one, while the budget lasts
+LSQ_PATIENCE = 3  # ... and until this many starts in a row improve nothing
 DIFF_STEP = 1e-4  # unit-cube widths: well above the integrator's noise (rtol 1e-9), small against curvature
 
 
@@ -401,10 +407,16 @@ def _least_squares(evaluate, u0, rng, _sa, seed):
         rows = evaluate(batch)[0]
         return ((rows[1:] - rows[0]) / h[:, None]).T
 
-    starts = qmc.LatinHypercube(d=d, seed=seed).random(64)
+    starts = qmc.LatinHypercube(d=d, seed=seed).random(LSQ_STARTS)
+    stale = 0
     for u_start in [u0, *starts]:
+        before = evaluate.best_score
         least_squares(residuals, u_start, jac=jacobian, bounds=(0.0, 1.0), x_scale=1.0, method="trf",
                       xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
+        gained = before - evaluate.best_score > 1e-6 * max(abs(before), 1e-12) if math.isfinite(before) else True
+        stale = 0 if gained else stale + 1
+        if stale >= LSQ_PATIENCE:
+            return
 
 
 def _evolve(evaluate, u0, rng, _sa, seed):

@@ -1,0 +1,87 @@
+"""``backhand identify ...``: parameters from measurements, as chapters 4 and 5 did."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+DEFAULT_METHOD = "lsq"  # chosen by measurement: docs/identification.md, "SA against the modern methods"
+
+
+def _optimiser_args(parser, default_evaluations: int) -> None:
+    parser.add_argument("--method", choices=("sa", "lsq", "de"), default=DEFAULT_METHOD,
+                        help="sa: Corana simulated annealing, as the thesis; lsq: least squares with multi-start "
+                             "(default); de: differential evolution")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0): same seed, same answer")
+    parser.add_argument("--max-evaluations", type=int, default=default_evaluations,
+                        help=f"model evaluations at most (default {default_evaluations})")
+    parser.add_argument("--checkpoint", metavar="DIR",
+                        help="journal every evaluation here; the same command resumes after a kill")
+    parser.add_argument("--sa-temperature", type=float, help="SA start temperature (default: the start score)")
+
+
+def _output_args(parser, what: str) -> None:
+    parser.add_argument("--out", metavar="FILE.toml", help=f"write the identified {what} preset here "
+                                                           "(default: ./identified-<name>.toml)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on standard error")
+    parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+
+
+def register(subparsers) -> None:
+    identify = subparsers.add_parser("identify", help="identify model parameters from measurements (chapters 4, 5)")
+    kinds = identify.add_subparsers(dest="procedure", required=True, parser_class=type(identify))
+
+    stringbed = kinds.add_parser("stringbed", help="stringbed parameters from clamped-racket CORs (5.6.2)")
+    stringbed.add_argument("--racket", required=True, help="racket preset or .toml file (start values, frame)")
+    stringbed.add_argument("--cor", required=True, metavar="FILE",
+                           help="CSV: row, column, speed_in_m_s, cor (one row per impact or per mean)")
+    stringbed.add_argument("--static", metavar="FILE", help="CSV: row, column, mass_kg, deflection_mm (scored, "
+                                                             "not fitted: Table 5.21)")
+    stringbed.add_argument("--free", default="all", metavar="PATHS|all",
+                           help="comma-separated parameter paths to vary (default all = ST0, KS1-4, K5-10)")
+    _optimiser_args(stringbed, 2000)
+    _output_args(stringbed, "racket")
+    stringbed.set_defaults(handler=_stringbed)
+
+
+def _sa_settings(args):
+    from backhand.errors import InputError
+    from backhand.identification.optimise import SASettings
+
+    if args.sa_temperature is None:
+        return None
+    if not args.sa_temperature > 0:
+        raise InputError("--sa-temperature", f"{args.sa_temperature:g} is not a temperature", "give a positive value")
+    return SASettings(t0=args.sa_temperature)
+
+
+def _preset_path(args, name: str) -> Path:
+    return Path(args.out) if args.out else Path(f"identified-{Path(name).stem}.toml")
+
+
+def _stringbed(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.identification import stringbed as sb
+    from backhand.identification.presets import write_preset
+    from backhand.parameters.racket import load_racket
+
+    cor = sb.read_cor(args.cor)
+    static = sb.read_static(args.static) if args.static else None
+    free = "all" if args.free.strip() == "all" else [p.strip() for p in args.free.split(",") if p.strip()]
+    fit = sb.identify_stringbed(args.racket, cor, static, free, method=args.method, seed=args.seed,
+                                max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
+                                progress=not args.no_progress, sa=_sa_settings(args))
+    summary = fit.summary()
+    base = load_racket(args.racket)
+    path = _preset_path(args, f"{base.name}-stringbed")
+    source = (f"identified by backhand identify stringbed from {Path(args.cor).name} ({args.method}, "
+              f"score {fit.score_percent:.2f} %, 5.6.2)")
+    write_preset(path, base, {k.removeprefix("racket."): v for k, v in fit.result.parameters.items()}, source,
+                 path.stem, f"{base.description or base.name}, stringbed identified from {Path(args.cor).name}")
+    summary["preset_file"] = str(path)
+    lines = [f"{k} = {v:.6g}" for k, v in summary["parameters"].items()]
+    lines.append(f"score {summary['score_percent']:.3f} % over {len(cor)} COR rows"
+                 + (f", static {summary['static_score_percent']:.2f} %" if static is not None else ""))
+    lines.append(f"{summary['evaluations']} evaluations ({args.method}, seed {args.seed}) in {summary['wall_s']:.1f} s;"
+                 f" preset written to {path}")
+    emit(summary, args.json, "\n".join(lines))
+    return 0
