@@ -42,6 +42,26 @@ def register(subparsers) -> None:
     _output_args(stringbed, "racket")
     stringbed.set_defaults(handler=_stringbed)
 
+    frame = kinds.add_parser("frame", help="frame torsional stiffness and damping from a hammer-test trace (5.4.2)")
+    frame.add_argument("--racket", required=True, help="racket preset or .toml file")
+    frame.add_argument("--trace", required=True, metavar="FILE", help="CSV: time_s, acceleration_m_s2")
+    frame.add_argument("--plane", required=True, choices=("out", "in"), help="bending mode: out of or in the face")
+    frame.add_argument("--peak-force-n", type=float, default=50.0, help="hammer peak force, N (default 50)")
+    frame.add_argument("--pulse-ms", type=float, default=0.5, help="hammer pulse length, ms (default 0.5)")
+    _optimiser_args(frame, 300)
+    _output_args(frame, "racket")
+    frame.set_defaults(handler=_frame)
+
+    friction = kinds.add_parser("friction", help="stringbed friction coefficients from oblique impacts (5.5.2)")
+    friction.add_argument("--racket", required=True, help="racket preset or .toml file")
+    friction.add_argument("--angles", required=True, metavar="FILE",
+                          help="CSV: row, column, speed_in_m_s, angle_in_deg, rebound_deg")
+    friction.add_argument("--plane", choices=("longitudinal", "lateral"), default="longitudinal",
+                          help="plane of the inbound velocity (default longitudinal)")
+    _optimiser_args(friction, 500)
+    _output_args(friction, "racket")
+    friction.set_defaults(handler=_friction)
+
 
 def _sa_settings(args):
     from backhand.errors import InputError
@@ -61,8 +81,6 @@ def _preset_path(args, name: str) -> Path:
 def _stringbed(args) -> int:
     from backhand.cli.output import emit
     from backhand.identification import stringbed as sb
-    from backhand.identification.presets import write_preset
-    from backhand.parameters.racket import load_racket
 
     cor = sb.read_cor(args.cor)
     static = sb.read_static(args.static) if args.static else None
@@ -71,17 +89,63 @@ def _stringbed(args) -> int:
                                 max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
                                 progress=not args.no_progress, sa=_sa_settings(args))
     summary = fit.summary()
-    base = load_racket(args.racket)
-    path = _preset_path(args, f"{base.name}-stringbed")
-    source = (f"identified by backhand identify stringbed from {Path(args.cor).name} ({args.method}, "
-              f"score {fit.score_percent:.2f} %, 5.6.2)")
-    write_preset(path, base, {k.removeprefix("racket."): v for k, v in fit.result.parameters.items()}, source,
-                 path.stem, f"{base.description or base.name}, stringbed identified from {Path(args.cor).name}")
-    summary["preset_file"] = str(path)
+    path = _write_racket(args, "stringbed", args.cor, fit.result.parameters, f"score {fit.score_percent:.2f} %, 5.6.2")
+    summary["preset_file"] = path
     lines = [f"{k} = {v:.6g}" for k, v in summary["parameters"].items()]
     lines.append(f"score {summary['score_percent']:.3f} % over {len(cor)} COR rows"
                  + (f", static {summary['static_score_percent']:.2f} %" if static is not None else ""))
     lines.append(f"{summary['evaluations']} evaluations ({args.method}, seed {args.seed}) in {summary['wall_s']:.1f} s;"
                  f" preset written to {path}")
+    emit(summary, args.json, "\n".join(lines))
+    return 0
+
+
+def _write_racket(args, procedure: str, data: str, parameters: dict, score: str) -> str:
+    from backhand.identification.presets import write_preset
+    from backhand.parameters.racket import load_racket
+
+    base = load_racket(args.racket)
+    path = _preset_path(args, f"{base.name}-{procedure}")
+    source = f"identified by backhand identify {procedure} from {Path(data).name} ({args.method}, {score})"
+    write_preset(path, base, {k.removeprefix("racket."): v for k, v in parameters.items()}, source, path.stem,
+                 f"{base.description or base.name}, {procedure} identified from {Path(data).name}")
+    return str(path)
+
+
+def _frame(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.errors import InputError
+    from backhand.identification import frame
+
+    if not (0 < args.peak_force_n <= 1e4 and 0 < args.pulse_ms <= 10):
+        raise InputError("--peak-force-n", "the hammer pulse must have a positive force and a length up to 10 ms")
+    time_s, acc = frame.read_trace(args.trace)
+    result = frame.identify_frame(args.racket, args.plane, time_s, acc, method=args.method, seed=args.seed,
+                                  max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
+                                  progress=not args.no_progress, sa=_sa_settings(args),
+                                  peak_force_n=args.peak_force_n, pulse_s=args.pulse_ms * 1e-3)
+    summary = {"procedure": "frame", "racket": args.racket, "plane": args.plane, "parameters": result.parameters,
+               "rms_percent": result.score, "evaluations": result.evaluations,
+               "evaluations_replayed": result.evaluations_replayed, "method": result.method, "seed": result.seed,
+               "wall_s": result.wall_s, "stopped_by": result.stopped_by}
+    summary["preset_file"] = _write_racket(args, "frame", args.trace, result.parameters,
+                                           f"RMS {result.score:.2f} % of the peak, 5.4.2")
+    emit(summary, args.json)
+    return 0
+
+
+def _friction(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.identification import friction
+
+    table = friction.read_angles(args.angles)
+    fit = friction.identify_friction(args.racket, table, args.plane, method=args.method, seed=args.seed,
+                                     max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
+                                     progress=not args.no_progress, sa=_sa_settings(args))
+    summary = fit.summary()
+    summary["preset_file"] = _write_racket(args, "friction", args.angles, fit.result.parameters,
+                                           f"score {fit.result.score:.2f} %, 5.5.2")
+    lines = [f"{k} = {v:.4g}" for k, v in summary["parameters"].items()]
+    lines.append(f"score {summary['score_percent']:.2f} % over {len(table)} rows; preset {summary['preset_file']}")
     emit(summary, args.json, "\n".join(lines))
     return 0

@@ -66,3 +66,58 @@ def fit_frame(racket: str, mode: str, time_s, acceleration_m_s2, *, initial: tup
     stiffness, damping = np.exp(solution.x)
     rms = float(np.sqrt(np.mean(solution.fun**2)) * 100)
     return FrameFit(float(stiffness), float(damping), rms, count)
+
+
+# -- the same fit through the optimiser layer (``backhand identify frame``) ---------------------------
+
+TRACE_COLUMNS = ["time_s", "acceleration_m_s2"]
+PLANES = {"out": "out_of_plane", "in": "in_plane"}
+STIFFNESS_BOUNDS = (50.0, 2e4)  # N m/rad, log; Tables 5.7, 5.8 give about 1e3 to 2e3
+DAMPING_BOUNDS = (1e-3, 2.0)  # N m s/rad, log
+
+
+def read_trace(path) -> tuple[np.ndarray, np.ndarray]:
+    from backhand.identification.data import read_table
+
+    table = read_table(path, "--trace", TRACE_COLUMNS)
+    time_s, acc = table["time_s"].to_numpy(float), table["acceleration_m_s2"].to_numpy(float)
+    if time_s.size < 10 or np.any(np.diff(time_s) <= 0):
+        raise InputError("--trace", "time_s must increase, over 10 samples or more")
+    return time_s, acc
+
+
+def identify_frame(racket: str, plane: str, time_s, acceleration_m_s2, *, method: str = "lsq", seed: int = 0,
+                   max_evaluations: int = 300, checkpoint=None, progress: bool = False, sa=None,
+                   peak_force_n: float = 50.0, pulse_s: float = 5e-4):
+    """Torsional stiffness and damping of one bending mode (``plane`` 'out' or 'in') from a
+    hammer-test trace; residuals every 1 ms over 100 ms as percentages of the measured peak."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from backhand.identification.optimise import FreeParameter, Objective, fingerprint, optimise
+    from backhand.parameters.racket import load_racket
+
+    if plane not in PLANES:
+        raise InputError("--plane", f"unknown plane {plane!r}", "choose out or in")
+    mode = PLANES[plane]
+    time_s, measured = np.asarray(time_s, float), np.asarray(acceleration_m_s2, float)
+    compare = np.arange(0.0, min(COMPARE_WINDOW, time_s[-1]) + 1e-12, COMPARE_DT)
+    target = np.interp(compare, time_s, measured)
+    peak = float(np.max(np.abs(target)))
+    if peak <= 0:
+        raise InputError("--trace", "the acceleration is zero throughout")
+    preset = load_racket(racket)
+    free = (FreeParameter(f"racket.frame.{mode}_stiffness_nm_rad", *STIFFNESS_BOUNDS,
+                          float(np.clip(preset[f"frame.{mode}_stiffness_nm_rad"], *STIFFNESS_BOUNDS)), log=True),
+            FreeParameter(f"racket.frame.{mode}_damping_nms_rad", *DAMPING_BOUNDS,
+                          float(np.clip(preset[f"frame.{mode}_damping_nms_rad"], *DAMPING_BOUNDS)), log=True))
+
+    def residuals(x):
+        with ThreadPoolExecutor() as pool:  # one hammer test per thread (the integrator releases the GIL)
+            runs = list(pool.map(lambda row: _simulated(racket, mode, row[0], row[1], compare, peak_force_n, pulse_s),
+                                 x))
+        return (np.array(runs) - target) / peak * 100
+
+    objective = Objective(free, residuals, lambda r: np.sqrt(np.mean(r**2, axis=1)),
+                          fingerprint("frame", racket, plane, target, peak_force_n, pulse_s))
+    return optimise(objective, method, seed=seed, max_evaluations=max_evaluations, checkpoint=checkpoint,
+                    progress=progress, sa=sa)

@@ -83,7 +83,7 @@ def free_parameters(racket_name: str, free: str | list[str] = "all") -> tuple[Fr
     return tuple(out)
 
 
-def _solve_all(problems: list) -> list:
+def solve_all(problems: list) -> list:
     """Solve independent problems on every core (the compiled integrator releases the GIL); a
     failed run gives None. :func:`solve_batch` does this for one problem with many parameter sets;
     here the rows differ in initial state too."""
@@ -113,7 +113,7 @@ class CorRows:
     def cors(self, overrides: list[dict]) -> np.ndarray:
         """Model CORs, one row per set of racket values (preset paths), one column per COR row."""
         problems = [impact.with_racket(o).problem for o in overrides for impact in self.impacts]
-        solutions = _solve_all(problems)
+        solutions = solve_all(problems)
         out = np.empty(len(problems))
         for k, (problem, solution) in enumerate(zip(problems, solutions, strict=True)):
             impact = self.impacts[k % len(self.impacts)]
