@@ -19,6 +19,9 @@ def register(subparsers) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on standard output")
     parser.add_argument("--repeats", type=int, default=5, help="warm runs per timing (median reported)")
     parser.add_argument("--skip-cold", action="store_true", help="skip the cold-start measurement")
+    parser.add_argument("--identification", action="store_true",
+                        help="also compare simulated annealing with the modern optimisers on the stringbed twin "
+                             "experiment (several minutes)")
     parser.set_defaults(handler=_bench)
 
 
@@ -31,5 +34,9 @@ def _bench(args) -> int:
     result.update(benchmark.trial_benchmark(repeats=args.repeats, cold=not args.skip_cold))
     result.update(benchmark.component_timings(args.repeats))
     result.update(benchmark.experiment_timings(args.repeats))
+    if args.identification:
+        from backhand.identification.benchmark import sa_against_modern
+
+        result["identification"] = sa_against_modern(progress=not args.json)
     emit(result, args.json)
     return 0
