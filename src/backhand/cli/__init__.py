@@ -3,13 +3,22 @@
 One module per command group, each exposing ``register(subparsers)``; this module stays a thin
 dispatcher. With ``--json`` a command prints exactly one JSON object on standard output; logs and
 progress bars go to standard error.
+
+Exit statuses (README, "Exit statuses"): 0 success; 2 bad input (one line naming the field and the
+fix); 3 a run that failed numerically (one line: what failed, when, the parameters to look at);
+70 an internal error (a bug: one line, the traceback with BACKHAND_DEBUG=1); 130 interrupted
+(Ctrl-C); 143 terminated (SIGTERM). A failed or interrupted command leaves no finished-looking output.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import signal
 import sys
+
+import numpy as np
 
 from backhand import __version__
 from backhand.cli import (
@@ -27,6 +36,12 @@ from backhand.cli import (
 from backhand.errors import InputError
 
 COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench, regenerate)
+
+EXIT_INPUT, EXIT_NUMERICAL, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 3, 70, 130, 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program runs so that it unwinds like Ctrl-C (outputs discarded)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,16 +72,75 @@ def _joined_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _option_names(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """Every argument's destination to the name a user typed (``--end-ms``, or a positional's name)."""
+    names: dict[str, str] = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                names.update({k: v for k, v in _option_names(sub).items() if k not in names})
+        elif action.option_strings:
+            names.setdefault(action.dest, max(action.option_strings, key=len))
+        else:
+            names.setdefault(action.dest, action.metavar or action.dest)
+    return names
+
+
+def refuse_empty(args: argparse.Namespace, names: dict[str, str]) -> None:
+    """An empty option value is an error, never "use the default" (``--out ''`` is not no --out)."""
+    for dest, value in vars(args).items():
+        items = value if isinstance(value, list) else [value]
+        for item in items:
+            if isinstance(item, str) and not item.strip():
+                option = names.get(dest, dest)
+                raise InputError(option, "is empty", f"give a value, or leave {option} out for its default")
+
+
+def _numerical_failure(exc: BaseException, args: argparse.Namespace) -> str:
+    """One line for a run that failed: what, when (a SolveError carries it) and what to look at."""
+    overrides = [item for item in getattr(args, "set", None) or [] if isinstance(item, str)]
+    look_at = f"; parameters you set: {', '.join(overrides)}" if overrides else ""
+    if hasattr(exc, "t") and hasattr(exc, "what"):  # mechanics.problem.SolveError, message names the time
+        return f"backhand: run failed: {exc}{look_at}"
+    return (f"backhand: run failed: {type(exc).__name__}: {exc} (check the parameters for extreme values, "
+            f"or loosen --rtol/--atol){look_at}")
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(_joined_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    previous = None
     try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread (e.g. called from a test runner's worker thread)
+        pass
+    try:
+        refuse_empty(args, _option_names(parser))
         return int(args.handler(args) or 0)
     except InputError as exc:
         print(f"backhand: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_INPUT
+    except Terminated:
+        print("backhand: terminated; no output was left behind", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
-        print("backhand: interrupted", file=sys.stderr)
-        return 130
-
-
+        print("backhand: interrupted; no output was left behind", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        if os.environ.get("BACKHAND_DEBUG"):
+            raise
+        print(_numerical_failure(exc, args).replace("\n", " "), file=sys.stderr)
+        return EXIT_NUMERICAL
+    except Exception as exc:  # a bug: still one line, never a traceback unless asked for
+        if os.environ.get("BACKHAND_DEBUG"):
+            raise
+        print(f"backhand: internal error: {type(exc).__name__}: {exc} (a bug; rerun with BACKHAND_DEBUG=1 "
+              "for the traceback and report it)".replace("\n", " "), file=sys.stderr)
+        return EXIT_INTERNAL
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)

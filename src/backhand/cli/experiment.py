@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from backhand.errors import InputError
+
 
 def _racket_arg(parser):
     parser.add_argument("--racket", default="lm8-57", help="racket preset name or .toml file (default lm8-57)")
@@ -72,16 +74,36 @@ def register(subparsers) -> None:
     oblique.set_defaults(handler=_oblique)
 
 
+def _destinations(args) -> tuple:
+    """--csv and --plot checked before the experiment runs (a bad path must not cost the run)."""
+    from backhand.cli.destinations import check_file, plot_formats
+
+    csv = check_file("--csv", getattr(args, "csv", None))
+    plot = getattr(args, "plot", None)
+    plot = check_file("--plot", plot, plot_formats()) if plot is not None else None
+    if csv is not None and plot is not None and csv.resolve() == plot.resolve():
+        raise InputError("--plot", "names the same file as --csv", "give two different files")
+    return csv, plot
+
+
 def _finish(args, result: dict, y_label: str, y_column: str) -> int:
+    from backhand.cli.destinations import Staged
     from backhand.cli.output import emit
 
+    csv, plot = _destinations(args)
     trace = result.pop("trace", None)
-    if trace is not None and getattr(args, "csv", None):
-        trace.to_csv(args.csv, index=False)
-    if trace is not None and getattr(args, "plot", None):
-        from backhand.report.plots import trace_plot
+    written = {}
+    with Staged() as staged:  # both files or neither
+        if trace is not None and csv is not None:
+            trace.to_csv(staged.path(csv), index=False)
+            written["csv"] = str(csv)
+        if trace is not None and plot is not None:
+            from backhand.report.plots import trace_plot
 
-        trace_plot(trace, y_column, y_label, args.plot, title=f"backhand experiment {args.experiment}")
+            trace_plot(trace, y_column, y_label, str(staged.path(plot)), title=f"backhand experiment {args.experiment}")
+            written["plot"] = str(plot)
+    if written:
+        result["written"] = written
     emit(result, args.json)
     return 0
 
@@ -89,6 +111,7 @@ def _finish(args, result: dict, y_label: str, y_column: str) -> int:
 def _plate(args) -> int:
     from backhand.simulation import experiments as rigs
 
+    _destinations(args)
     return _finish(args, rigs.plate(args.speed, args.ball, overrides=_overrides(args)), "ball force (N)",
                    "ball_force_n")
 
@@ -97,6 +120,7 @@ def _stringbed(args) -> int:
     from backhand.components.stringbed import parse_point
     from backhand.simulation import experiments as rigs
 
+    _destinations(args)
     result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, hold=args.hold,
                                    overrides=_overrides(args))
     return _finish(args, result, "ball force (N)", "ball_force_n")
@@ -106,6 +130,7 @@ def _oblique(args) -> int:
     from backhand.components.stringbed import parse_point
     from backhand.simulation import experiments as rigs
 
+    _destinations(args)
     result = rigs.stringbed_impact(args.racket, parse_point(args.point), args.speed, args.angle,
                                    args.plane, overrides=_overrides(args))
     return _finish(args, result, "ball force (N)", "ball_force_n")
@@ -124,6 +149,7 @@ def _frame_modes(args) -> int:
     from backhand.parameters.racket import load_racket, split_overrides
     from backhand.simulation import experiments as rigs
 
+    _destinations(args)
     overrides = _overrides(args)
     racket_overrides, _ = split_overrides(overrides)
     result = rigs.frame_linear_modes(args.racket, racket_overrides)

@@ -39,29 +39,58 @@ def register(subparsers) -> None:
     p.set_defaults(handler=_plot)
 
 
+def _c3d_destinations(args) -> dict[str, Path]:
+    """Every file from-c3d will write, checked before the markers are processed."""
+    from backhand.cli.destinations import check_file
+
+    wanted = {"--trial-file": (args.trial_file, ("toml",))} if args.trial_file else {"--out": (args.out, ("csv",))}
+    wanted |= {"--mot": (args.mot, ("mot",)), "--trc": (args.trc, ("trc",))}
+    paths = {option: check_file(option, text, formats) for option, (text, formats) in wanted.items()
+             if text is not None}
+    if args.trial_file:
+        trial = paths["--trial-file"]
+        paths["motion_csv"] = trial.with_name(trial.stem + "-motion.csv")
+    seen: dict[Path, str] = {}
+    for option, path in paths.items():
+        if path.resolve() in seen:
+            raise InputError(option, f"{path} is also written by {seen[path.resolve()]}", "give different files")
+        seen[path.resolve()] = option
+    return paths
+
+
 def _from_c3d(args) -> int:
+    from backhand.cli.destinations import Staged
     from backhand.motion.capture import impact, opensim, pipeline
 
+    paths = _c3d_destinations(args)
     cap = pipeline.from_c3d(args.file, static=args.static, subject=args.subject, impact_time_s=args.impact_time,
                             impact_frame=args.impact_frame, window_ms=impact.parse_window(args.window_ms),
                             elbow_reference=args.elbow_reference, racket_name=args.racket)
     print(f"backhand: impact at frame {cap.impact_frame} ({'detected' if cap.impact_detected else 'given'})",
           file=sys.stderr)
     written = {}
-    if args.trial_file:
-        written["motion_csv"] = str(pipeline.write_trial_file(cap, args.trial_file))
-        written["trial_file"] = args.trial_file
-    else:
-        pipeline.write_motion_csv(cap, args.out)
-        written["motion_csv"] = args.out
-    if args.mot:
-        opensim.write_mot(args.mot, cap.time_s, cap.smoothed, Path(args.file).stem)
-        written["mot"] = args.mot
-    if args.trc:
-        start = cap.impact_frame - cap.markers.first_frame + int(round(cap.time_s[0] * cap.markers.rate_hz))
-        part = cap.markers.subset(start, start + len(cap.time_s))
-        opensim.write_trc(args.trc, part.positions, part.rate_hz, part.first_frame)
-        written["trc"] = args.trc
+    with Staged() as staged:  # every file or none
+        if args.trial_file:
+            trial = paths["--trial-file"]
+            scratch = staged.folder(trial)
+            csv_name = pipeline.write_trial_file(cap, scratch / trial.name).name
+            staged.adopt(scratch / csv_name, paths["motion_csv"])
+            staged.adopt(scratch / trial.name, trial)
+            written["motion_csv"] = str(paths["motion_csv"])
+            written["trial_file"] = args.trial_file
+        else:
+            pipeline.write_motion_csv(cap, staged.path(paths["--out"]))
+            written["motion_csv"] = args.out
+        if args.mot:
+            opensim.write_mot(staged.path(paths["--mot"]), cap.time_s, cap.smoothed, Path(args.file).stem)
+            written["mot"] = args.mot
+        if args.trc:
+            start = cap.impact_frame - cap.markers.first_frame + int(round(cap.time_s[0] * cap.markers.rate_hz))
+            part = cap.markers.subset(start, start + len(cap.time_s))
+            trc = paths["--trc"]  # the TRC header names its own file: write it under its real name
+            opensim.write_trc(staged.folder(trc) / trc.name, part.positions, part.rate_hz, part.first_frame)
+            staged.adopt(staged.last_folder() / trc.name, trc)
+            written["trc"] = args.trc
     result = {**cap.summary(), "written": written}
     emit(result, args.json)
     return 0
@@ -74,11 +103,12 @@ def _plot(args) -> int:
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from backhand.cli.destinations import check_file, plot_formats
     from backhand.motion.columns import SIGNALS
     from backhand.motion.csvfile import read_csv
 
+    out = check_file("--out", args.out or str(Path(args.file).with_suffix(".png")), plot_formats())
     table = read_csv(args.file)
-    out = Path(args.out or Path(args.file).with_suffix(".png"))
     impact = float(table.metadata.get("impact_time_s", 0.0))
     groups = {"thorax": range(3, 6), "shoulder": range(6, 9), "elbow": range(9, 12), "wrist": range(12, 14)}
     fig, axes = plt.subplots(len(groups), 1, figsize=(7, 8), sharex=True)
@@ -91,10 +121,11 @@ def _plot(args) -> int:
     axes[0].set_title(f"{Path(args.file).name}: joint angles, impact dashed")
     axes[-1].set_xlabel("time (ms)")
     fig.tight_layout()
+    from backhand.report.plots import save_figure
+
     try:
-        fig.savefig(out, dpi=100)
+        save_figure(fig, out, dpi=100)  # written beside, then moved into place
     except OSError as exc:
         raise InputError("--out", f"cannot write {out} ({exc})") from None
-    plt.close(fig)
     emit({"image": str(out), "impact_time_s": impact, "samples": len(table.time_s)}, args.json)
     return 0

@@ -1,25 +1,54 @@
-"""Printing a command's result: one JSON object with ``--json``, readable text otherwise."""
+"""Printing a command's result: one strict JSON object with ``--json``, readable text otherwise.
+
+No NaN or infinity ever reaches the output: a non-finite number (an undefined quantity) is
+printed as ``null`` and named in the result's ``warnings`` list, so strict JSON parsers accept
+every result.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 
 def emit(result: dict, as_json: bool, text: str | None = None) -> None:
     """Print a command's result: one JSON object with --json, readable text otherwise."""
+    clean, undefined = finite_or_null(result)
+    if undefined:
+        warnings = list(clean.get("warnings") or [])
+        warnings += [f"{path} is undefined (not a finite number); reported as null" for path in undefined]
+        clean["warnings"] = warnings
+        for line in warnings:
+            print(f"backhand: warning: {line}", file=sys.stderr)
     if as_json:
-        json.dump(result, sys.stdout, default=_jsonable)
-        sys.stdout.write("\n")
+        sys.stdout.write(json.dumps(clean, allow_nan=False) + "\n")
     else:
-        print(text if text is not None else _as_text(result))
+        print(text if text is not None and not undefined else _as_text(clean))
 
 
-def _jsonable(value):
-    try:
-        return value.tolist()
-    except AttributeError:
-        return str(value)
+def finite_or_null(value, path: str = "") -> tuple[object, list[str]]:
+    """``value`` made JSON-safe (arrays to lists, numpy numbers to Python numbers, other objects
+    to text) with every non-finite number replaced by None; also the paths that were replaced."""
+    undefined: list[str] = []
+
+    def walk(item, where):
+        if isinstance(item, dict):
+            return {str(k): walk(v, f"{where}.{k}" if where else str(k)) for k, v in item.items()}
+        if isinstance(item, list | tuple):
+            return [walk(v, f"{where}[{i}]") for i, v in enumerate(item)]
+        if item is None or isinstance(item, bool | str | int):
+            return item
+        if isinstance(item, float):
+            if math.isfinite(item):
+                return item
+            undefined.append(where)
+            return None
+        if hasattr(item, "tolist"):  # numpy arrays and scalars
+            return walk(item.tolist(), where)
+        return str(item)
+
+    return walk(value, path), undefined
 
 
 def _as_text(result: dict, indent: str = "") -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 REQUIRED_KEYS = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "ball_speed_out_m_s",
                  "peak_grip_hypothenar_n", "peak_grip_thenar_n")
@@ -25,6 +24,11 @@ def register(subparsers) -> None:
     sim.set_defaults(handler=_simulate)
 
 
+def _line(key: str, value) -> str:
+    return f"  {key}: {value:.4g}" if isinstance(value, int | float) and math.isfinite(value) else \
+        f"  {key}: undefined"
+
+
 def _simulate(args) -> int:
     from backhand.cli.output import emit
     from backhand.errors import InputError
@@ -35,16 +39,19 @@ def _simulate(args) -> int:
         value = getattr(args, name)
         if not (math.isfinite(value) and 0 < value < 1e-2):
             raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
+    from backhand.cli.destinations import check_folder
+
+    out = check_folder("--out", args.out)  # before the run: a bad folder must not cost it
     overrides = parse_assignments(args.set)
     result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=overrides,
                             end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol)
     summary = dict(result.summary)
-    if args.out:
+    if out is not None:
         from backhand.report.backhand import write_outputs
 
-        summary["outputs"] = write_outputs(result, Path(args.out), overrides)
+        summary["outputs"] = write_outputs(result, out, overrides)
     text = "\n".join([f"trial {summary['trial']} (RECONSTRUCTED motion), racket {summary['racket']}, "
-                      f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS])
+                      f"point {summary['point']}"] + [_line(k, summary.get(k)) for k in REQUIRED_KEYS])
     emit(summary, args.json, text)
     return 0
 

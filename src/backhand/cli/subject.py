@@ -12,7 +12,7 @@ import math
 from dataclasses import asdict
 
 from backhand.cli.output import emit
-from backhand.errors import InputError
+from backhand.parameters import Spec
 from backhand.player.composition import body_composition, load_skinfolds
 from backhand.player.inertia import SHOULDER_OFFSET_M, GripGeometry, SegmentInertia, segment_inertia
 from backhand.player.measurements import load_measurements
@@ -76,7 +76,19 @@ def _segment_table(result: dict, rows: tuple[str, ...]) -> str:
     return "\n".join(lines)
 
 
+# Option ranges: the motion-capture offset of 4.3.3 is 0.049 m (a marker's distance from the joint
+# centre, so well under 0.2 m); a racket handle is about 0.013-0.02 m in radius.
+_OFFSET_M = Spec("nonnegative", "m", maximum=0.2)
+_HANDLE_RADIUS_M = Spec("positive", "m", maximum=0.05)
+# A joint angle beyond a full turn either way, or a speed beyond 100 rad/s (the fastest limb
+# segments of a serve reach about 40 rad/s), is a slip of units (degrees, rpm).
+_ANGLE_RAD = Spec("real", "rad", minimum=-2 * math.pi, maximum=2 * math.pi)
+_VELOCITY_RAD_S = Spec("real", "rad/s", minimum=-100.0, maximum=100.0)
+
+
 def _inertia(args) -> int:
+    _OFFSET_M.check("--shoulder-offset-m", args.shoulder_offset_m)
+    _HANDLE_RADIUS_M.check("--handle-radius-m", args.handle_radius_m)
     body = load_measurements(args.measurements)
     segments = segment_inertia(body, weight_n=args.weight_n, shoulder_offset_m=args.shoulder_offset_m,
                                grip=GripGeometry(handle_radius_m=args.handle_radius_m))
@@ -122,9 +134,8 @@ def _strength(args) -> int:
     joint, movement = movement_key(args.joint, args.movement)
     parameters = load_strength(args.preset)[joint][movement]
     angle = parameters.theta_opt_rad if args.angle_rad is None else args.angle_rad
-    for option, value in (("--angle-rad", angle), ("--velocity-rad-s", args.velocity_rad_s)):
-        if not math.isfinite(value):
-            raise InputError(option, f"must be a finite number, got {value}")
+    _ANGLE_RAD.check("--angle-rad", angle)
+    _VELOCITY_RAD_S.check("--velocity-rad-s", args.velocity_rad_s)
     torque = float(max_voluntary_torque(parameters, angle, args.velocity_rad_s))
     result = {"joint": joint, "movement": movement, "angle_rad": angle, "velocity_rad_s": args.velocity_rad_s,
               "max_torque_nm": torque, "parameters": asdict(parameters)}

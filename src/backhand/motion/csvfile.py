@@ -14,7 +14,10 @@ problem raises :class:`~backhand.InputError` naming the column.
 
 from __future__ import annotations
 
+import csv
 import io
+import math
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,6 +28,10 @@ from backhand.errors import InputError
 from backhand.motion.columns import SIGNALS, UNITS
 
 MIN_SAMPLES = 8  # a quintic spline needs well over its degree in data points
+# Physical bounds, in SI after unit conversion: joint angles may be unwrapped past a turn but no
+# human joint turns two full turns within a stroke; the thorax stays within a court; a motion
+# clip is seconds, not hours. A value beyond these is a unit slip or a corrupt file.
+LIMITS = {"time": 3600.0, "length": 50.0, "angle": 4 * math.pi}
 
 
 @dataclass(frozen=True)
@@ -74,7 +81,12 @@ def read_table(text: str, source: str = "") -> MotionTable:
     body = "\n".join(lines[start:])
     if not body.strip():
         raise InputError("motion", f"no table in {source or 'the file'}", "add a header row and samples")
-    frame = pd.read_csv(io.StringIO(body), skipinitialspace=True, dtype=str)
+    _check_row_lengths(lines, start, source)
+    try:
+        frame = pd.read_csv(io.StringIO(body), skipinitialspace=True, dtype=str)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
+        raise InputError("motion", f"{source or 'the file'} is not a readable CSV table ({exc})",
+                         "one header row, then one comma-separated row per sample") from None
     frame.columns = [str(c).strip() for c in frame.columns]
     columns = list(frame.columns)
     wanted = [("time", "time")] + [(s.name, s.kind) for s in SIGNALS]
@@ -93,6 +105,14 @@ def read_table(text: str, source: str = "") -> MotionTable:
             raise InputError(name, f"row {row + 1} of the table: {what}",
                              "fill or interpolate the gap before loading")
         data[:, j] = numbers * factor
+        kind = "time" if j == 0 else SIGNALS[j - 1].kind
+        limit = LIMITS[kind]
+        over = np.flatnonzero(np.abs(data[:, j]) > limit)
+        if over.size:
+            row = int(over[0])
+            raise InputError(name, f"row {row + 1} of the table: {frame[name].iloc[row]} is outside the "
+                             f"physical range of a {kind} (|value| <= {limit / factor:g} in this column's unit)",
+                             "check the units and the file")
     time = data[:, 0]
     steps = np.diff(time)
     if np.any(steps <= 0):
@@ -106,9 +126,37 @@ def read_table(text: str, source: str = "") -> MotionTable:
 def read_csv(path: str | Path) -> MotionTable:
     """Read a joint-angle CSV file (see the module notes for the format)."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError("motion", f"file {str(path)!r} does not exist")
-    return read_table(path.read_text(encoding="utf-8"), str(path))
+    if not str(path).strip():
+        raise InputError("motion", "the file name is empty", "give the path of a motion CSV")
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        raise InputError("motion", f"file {str(path)!r} does not exist", "check the path") from None
+    if not stat.S_ISREG(mode):
+        raise InputError("motion", f"{str(path)!r} is not a regular file", "give the path of a motion CSV")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputError("motion", f"cannot read {str(path)!r}: {exc.strerror}", "check its permissions") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise InputError("motion", f"{path} is not UTF-8 text (line {line})", "save the file as UTF-8") from None
+    return read_table(text, str(path))
+
+
+def _check_row_lengths(lines: list[str], start: int, source: str) -> None:
+    """Every row has as many fields as the header (pandas would fail with a parser message)."""
+    width = None
+    for number, row in enumerate(csv.reader(lines[start:]), start=start + 1):
+        if not row or not any(cell.strip() for cell in row):
+            continue
+        if width is None:
+            width = len(row)
+        elif len(row) != width:
+            raise InputError("motion", f"line {number} of {source or 'the file'} has {len(row)} fields, the "
+                             f"header {width}", "give every row one value per column")
 
 
 def write_csv(path: str | Path, time_s, values, metadata: dict[str, str] | None = None,

@@ -12,6 +12,8 @@ preset name is accepted.
 
 from __future__ import annotations
 
+import difflib
+import stat
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -65,17 +67,30 @@ class Preset:
         return Preset(self.name, self.kind, values, sources, self.description, self.origin)
 
 
-def flatten(table: Mapping[str, Any], prefix: str = "") -> tuple[dict[str, Any], dict[str, str]]:
-    """Nested TOML tables to dotted paths; ``{value, source}`` leaves give the source."""
+_LEAF_KEYS = {"value", "source"}
+
+
+def flatten(table: Mapping[str, Any], prefix: str = "", origin: str = "") -> tuple[dict[str, Any], dict[str, str]]:
+    """Nested TOML tables to dotted paths; ``{value, source}`` leaves give the source. A leaf table
+    with other keys, or a source that is not text, is refused (naming ``origin``, the file)."""
     values: dict[str, Any] = {}
     sources: dict[str, str] = {}
+    where = f" in {origin}" if origin else ""
     for key, item in table.items():
         path = f"{prefix}{key}"
         if isinstance(item, Mapping) and "value" in item:
+            extra = sorted(set(item) - _LEAF_KEYS)
+            if extra:
+                raise InputError(path, f"a {{value, source}} entry{where} has the unexpected key {extra[0]!r}",
+                                 "write it as { value = ..., source = \"...\" }")
+            source = item.get("source", "")
+            if not isinstance(source, str):
+                raise InputError(f"{path}.source", f"expected text{where}, got {source!r}",
+                                 "quote the source, e.g. source = \"Table 5.5\"")
             values[path] = item["value"]
-            sources[path] = str(item.get("source", ""))
+            sources[path] = source
         elif isinstance(item, Mapping):
-            sub_values, sub_sources = flatten(item, path + ".")
+            sub_values, sub_sources = flatten(item, path + ".", origin)
             values.update(sub_values)
             sources.update(sub_sources)
         else:
@@ -92,64 +107,130 @@ def bundled_names(kind: str) -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+def _regular_file(kind: str, text: str, path: Path) -> None:
+    """Refuse, without opening it, a preset path that is missing or not a plain file (a folder or
+    a FIFO would fail or block later with a misleading message)."""
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise InputError(kind, f"preset file {text!r} does not exist", "check the path") from None
+    except OSError as exc:
+        raise InputError(kind, f"cannot read preset file {text!r}: {exc.strerror}", "check the path") from None
+    if stat.S_ISDIR(mode):
+        raise InputError(kind, f"{text!r} is a folder, not a preset file", "give the path of a .toml file")
+    if not stat.S_ISREG(mode):
+        raise InputError(kind, f"{text!r} is not a regular file (a pipe or device)", "give the path of a .toml file")
+
+
+def _decode(kind: str, text: str, raw: bytes) -> dict[str, Any]:
+    """A preset's bytes to its table; undecodable or malformed text is an InputError with its line."""
+    try:
+        body = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise InputError(kind, f"preset {text!r} is not UTF-8 text (byte {exc.start}, line {line})",
+                         "save the file as UTF-8") from None
+    try:
+        return tomllib.loads(body)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(kind, f"preset {text!r} is not valid TOML: {exc}", "fix the line named") from None
+
+
 def _read(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     text = str(name_or_path)
+    if not text.strip():
+        raise InputError(kind, "the preset name is empty", "give a bundled preset name or a .toml file")
     candidate = Path(text)
     if text.endswith(".toml") or candidate.suffix == ".toml":
-        if not candidate.is_file():
-            raise InputError(kind, f"preset file {text!r} does not exist")
+        _regular_file(kind, text, candidate)
         origin = str(candidate)
-        raw = candidate.read_bytes()
+        try:
+            raw = candidate.read_bytes()
+        except OSError as exc:
+            raise InputError(kind, f"cannot read preset file {text!r}: {exc.strerror}", "check its permissions") \
+                from None
     else:
         resource = PRESET_ROOT / kind / f"{text}.toml"
-        if not resource.is_file():
+        if "/" in text or "\\" in text or not resource.is_file():
             names = ", ".join(bundled_names(kind)) or "none bundled"
             raise InputError(kind, f"unknown preset {text!r}", f"choose one of {names}, or give a .toml file")
         origin = f"bundled:{kind}/{text}"
         raw = resource.read_bytes()
-    try:
-        return tomllib.loads(raw.decode("utf-8")), origin
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(kind, f"preset {text!r} is not valid TOML: {exc}") from None
+    return _decode(kind, text, raw), origin
+
+
+def _meta(table: dict[str, Any], origin: str) -> dict[str, Any]:
+    """The file's ``[meta]`` table (name, description), checked: text values only."""
+    meta = table.pop("meta", {})
+    if not isinstance(meta, Mapping):
+        raise InputError("meta", f"must be a table in {origin}, got {meta!r}",
+                         'write [meta] with name = "..." and description = "..."')
+    for key in ("name", "description"):
+        if key in meta and not (isinstance(meta[key], str) and meta[key].strip()):
+            raise InputError(f"meta.{key}", f"must be non-empty text in {origin}, got {meta[key]!r}",
+                             f'write {key} = "..."')
+    return dict(meta)
 
 
 def read_flat(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], dict[str, str], str]:
     """A preset file's values and sources by path, unvalidated (for showing any kind of preset)."""
-    table, _ = _read(kind, name_or_path)
-    meta = table.pop("meta", {})
-    values, sources = flatten(table)
-    return values, sources, str(meta.get("description", "")) if isinstance(meta, Mapping) else ""
+    table, origin = _read(kind, name_or_path)
+    meta = _meta(table, origin)
+    values, sources = flatten(table, origin=origin)
+    return values, sources, str(meta.get("description", ""))
+
+
+def _check_untyped_optional(path: str, value: Any, default: Any, origin: str) -> Any:
+    """An optional value without a spec must at least have its default's type."""
+    same_type = type(value) is type(default) or (
+        isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool))
+    if default is None or same_type:
+        return value
+    raise InputError(path, f"expected {type(default).__name__} in {origin}, got {value!r}",
+                     f"e.g. {path} = {default!r}")
 
 
 def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
     """Read, flatten and validate a preset (a bundled name, or a path to a ``.toml`` file)."""
     table, origin = _read(kind, name_or_path)
-    meta = table.pop("meta", {})
-    values, sources = flatten(table)
+    meta = _meta(table, origin)
+    values, sources = flatten(table, origin=origin)
+    known = set(schema.specs) | set(schema.optional)
+    unknown = sorted(set(values) - known)
+    if unknown:
+        close = difflib.get_close_matches(unknown[0], sorted(known), n=1)
+        raise InputError(unknown[0], f"not a parameter of a {kind} preset ({origin})",
+                         f"did you mean {close[0]}?" if close else "check the spelling")
     checked: dict[str, Any] = {}
     for path, spec in schema.specs.items():
         if path not in values:
-            raise InputError(path, f"missing from {kind} preset {name_or_path!s}", "add it to the file")
+            raise InputError(path, f"missing from {kind} preset {origin}", "add it to the file")
         checked[path] = spec.check(path, values[path])
     for path, default in schema.optional.items():
-        checked[path] = schema.check(path, values[path]) if path in values else default
         if path not in values:
+            checked[path] = default
             sources[path] = "backhand default when the preset does not set it (docs/decisions.md)"
-    unknown = sorted(set(values) - set(checked))
-    if unknown:
-        raise InputError(unknown[0], f"not a parameter of a {kind} preset", "check the spelling")
+        elif schema.spec(path) is not None:
+            checked[path] = schema.check(path, values[path])
+        else:
+            checked[path] = _check_untyped_optional(path, values[path], default, origin)
     name = str(meta.get("name", Path(str(name_or_path)).stem))
     return Preset(name, kind, checked, sources, str(meta.get("description", "")), origin)
 
 
 def parse_assignments(items: Iterable[str]) -> dict[str, Any]:
     """``PATH=VALUE`` strings (from ``--set``) to a dict; VALUE is read as TOML (number, bool,
-    string, list), falling back to a plain string."""
+    string, list), falling back to a plain string. An empty path or value is refused."""
     out: dict[str, Any] = {}
     for item in items:
         if "=" not in item:
-            raise InputError("--set", f"expected PATH=VALUE, got {item!r}")
+            raise InputError("--set", f"expected PATH=VALUE, got {item!r}", "e.g. --set racket.frame.length_m=0.69")
         path, text = (part.strip() for part in item.split("=", 1))
+        if not path:
+            raise InputError("--set", f"{item!r} names no parameter", "give PATH=VALUE; `backhand parameters` "
+                             "lists the paths")
+        if not text:
+            raise InputError(path, "--set gives no value", f"give {path}=VALUE")
         try:
             out[path] = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:

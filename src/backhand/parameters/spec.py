@@ -49,7 +49,9 @@ class Spec:
             return value
         if self.kind == "vector":
             if not isinstance(value, list | tuple) or (self.length and len(value) != self.length):
-                raise InputError(path, f"expected a list of {self.length} numbers, got {value!r}")
+                count = f"{self.length} " if self.length else ""
+                raise InputError(path, f"expected a list of {count}numbers{self._unit()}, got {value!r}",
+                                 "write e.g. [1.0, 2.0]" if not self.length else None)
             return [self._number(path, v, "real") for v in value]
         return self._number(path, value, self.kind)
 

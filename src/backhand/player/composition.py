@@ -23,6 +23,7 @@ from pathlib import Path
 from backhand.errors import InputError
 from backhand.parameters import Schema, Spec, load
 from backhand.player.inertia import SegmentInertia, segment_inertia
+from backhand.player.measurements import AGE_SPEC
 
 SKINFOLD_SITES = ("chest", "midaxillary", "triceps", "subscapular", "abdomen", "suprailiac", "thigh")
 DEFAULT_SKINFOLDS = "glynn-2007-skinfolds"
@@ -31,8 +32,8 @@ RETEST_SPREAD_MM = 2.0
 
 SKINFOLD_SCHEMA = Schema(
     kind="subjects",
-    specs={**{f"skinfolds.{site}": Spec("vector", "mm") for site in SKINFOLD_SITES},
-           "subject.age_years": Spec("positive", "years")},
+    specs={**{f"skinfolds.{site}": Spec("vector", "mm", maximum=100.0) for site in SKINFOLD_SITES},
+           "subject.age_years": AGE_SPEC},
     optional={"units": None},
 )
 

@@ -96,14 +96,19 @@ _STADIA = [
     *[(f"{side}_foot.perimeter.heel", f"{side}_foot.depth.heel") for side in ("left", "right")],
 ]
 
+# Ranges: a living adult or child; 5000 N is about 510 kg, beyond any recorded body weight, and
+# 3000 mm beyond any recorded height, so only slips of units (or exponents) are refused.
+WEIGHT_SPEC = Spec("positive", "N", description="body weight from the scales", maximum=5000.0)
+AGE_SPEC = Spec("positive", "years", maximum=130.0)
 SCHEMA = Schema(
     kind="subjects",
     specs={
         **{path: Spec("positive", "mm") for path in LAYOUT},
-        "subject.weight_n": Spec("positive", "N", description="body weight from the scales"),
-        "subject.age_years": Spec("positive", "years"),
+        "subject.weight_n": WEIGHT_SPEC,
+        "subject.age_years": AGE_SPEC,
     },
     optional={"units": None, "subject.height_mm": None},
+    optional_specs={"subject.height_mm": Spec("positive", "mm", maximum=3000.0)},
 )
 
 # A measurement under this many millimetres is no human dimension: the file is likely in metres.
@@ -136,7 +141,7 @@ class Anthropometry:
     def with_weight(self, weight_n: float | None) -> Anthropometry:
         if weight_n is None:
             return self
-        weight_n = Spec("positive", "N").check("--weight-n", weight_n)
+        weight_n = WEIGHT_SPEC.check("--weight-n", weight_n)
         return Anthropometry(self.name, self.values_mm, weight_n, self.age_years, self.height_mm, self.origin)
 
 

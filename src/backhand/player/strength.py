@@ -84,7 +84,12 @@ NINE = tuple(f.name for f in fields(TorqueParameters) if f.name != "k")
 _KINDS = {"t0_nm": "positive", "tmax_nm": "positive", "omega_max_rad_s": "positive",
           "omega_c_rad_s": "positive", "a_min": "fraction", "m_rad_s": "positive", "omega1_rad_s": "real",
           "q_per_rad2": "nonnegative", "theta_opt_rad": "real"}
-SCHEMA = Schema("strength", {f"{joint}.{movement}.{name}": Spec(_KINDS[name])
+# Ranges: generous bounds around Tables 4.10-4.12 (torques up to about 150 N m, velocities up to
+# about 30 rad/s) so that a slip of units (degrees for radians) or a lost exponent is refused.
+_BOUNDS = {"t0_nm": (0, 2000.0), "tmax_nm": (0, 4000.0), "omega_max_rad_s": (0, 200.0),
+           "omega_c_rad_s": (0, 200.0), "a_min": (0, 1.0), "m_rad_s": (0, 100.0), "omega1_rad_s": (-100.0, 100.0),
+           "q_per_rad2": (0, 100.0), "theta_opt_rad": (-2 * math.pi, 2 * math.pi)}
+SCHEMA = Schema("strength", {f"{joint}.{movement}.{name}": Spec(_KINDS[name]).with_bounds(*_BOUNDS[name])
                              for joint, movements in MOVEMENTS.items() for movement in movements
                              for name in NINE})
 

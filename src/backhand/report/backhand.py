@@ -9,6 +9,7 @@ failure leaves the previous outputs whole rather than half replaced.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -94,23 +95,53 @@ def _comparable(result, overrides: dict[str, Any]) -> str | None:
     return None
 
 
+INCOMPLETE_MARKER = "INCOMPLETE"  # present in a folder while a run is being moved into it
+
+
 def write_outputs(result, folder: Path, overrides: dict[str, Any] | None = None) -> dict[str, str]:
     """Write everything for one run into ``folder``; returns the files by kind. ``overrides``:
-    the ``--set`` assignments the run was made with (recorded, and marked in the report)."""
+    the ``--set`` assignments the run was made with (recorded, and marked in the report).
+
+    All or nothing: the files are written in a hidden staging folder. A new ``folder`` is that
+    staging folder renamed (one atomic step); into an existing folder the files are moved under an
+    ``INCOMPLETE`` marker that is removed last. An interrupt removes the staging folder; a killed
+    run leaves only the hidden staging folder (or the marker), never a finished-looking result."""
     overrides = dict(overrides or {})
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise InputError("--out", f"{folder} is a file", "give a folder for the run's outputs")
-    folder.mkdir(parents=True, exist_ok=True)
+    fresh = not folder.exists()
+    parent = folder.parent if fresh else folder
+    parent.mkdir(parents=True, exist_ok=True)
     stem = f"trial-{result.trial:02d}"
-    staging = Path(tempfile.mkdtemp(prefix=".backhand-", dir=folder))
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.partial-", dir=parent))
     try:
         names = _write_all(result, staging, stem, overrides)
-        for name in names.values():
-            os.replace(staging / name, folder / name)
+        if fresh:
+            os.replace(staging, folder)
+        else:
+            marker = folder / INCOMPLETE_MARKER
+            marker.write_text("a backhand run was being written here and did not finish; "
+                              "its files are not a complete result\n")
+            for name in names.values():
+                os.replace(staging / name, folder / name)
+            marker.unlink()
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return {kind: str(folder / name) for kind, name in names.items()}
+
+
+def _finite(value):
+    """A JSON-safe copy: non-finite floats become None (strict JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if hasattr(value, "tolist"):
+        return _finite(value.tolist())
+    return value
 
 
 def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any]) -> dict[str, str]:
@@ -134,8 +165,9 @@ def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any]) -> di
     parameters["overrides"] = overrides
     # `animate --from` re-reads the racket preset: these make the geometry it draws the one simulated.
     parameters["racket_overrides"] = {k: v for k, v in overrides.items() if k.startswith("racket.")}
-    (folder / f"{stem}-summary.json").write_text(json.dumps(
-        {"summary": result.summary, "parameters": parameters, "timings_s": result.timings}, indent=2, default=str))
+    (folder / f"{stem}-summary.json").write_text(json.dumps(_finite(
+        {"summary": result.summary, "parameters": parameters, "timings_s": result.timings}), indent=2, default=str,
+        allow_nan=False))
     written["summary_json"] = f"{stem}-summary.json"
 
     s = result.summary

@@ -53,13 +53,20 @@ def _ezc3d(field: str):
 
 def read_c3d(path: str | Path, field: str = "FILE") -> MarkerData:
     """Read a C3D file's 3-D points. Labels are stripped of spaces and of a ``Subject:`` prefix."""
+    if not str(path).strip():
+        raise InputError(field, "the file name is empty", "give the path of a .c3d file")
     path = Path(path)
-    if not path.is_file():
-        raise InputError(field, f"file {str(path)!r} does not exist")
+    if not path.exists():
+        raise InputError(field, f"file {str(path)!r} does not exist", "check the path")
+    if not path.is_file():  # a folder or a FIFO (ezc3d would block on a FIFO)
+        raise InputError(field, f"{str(path)!r} is not a regular file", "give the path of a .c3d file")
+    if path.stat().st_size < 512:  # the C3D header alone is one 512-byte block
+        raise InputError(field, f"{path}: {path.stat().st_size} bytes is too short for a C3D file",
+                         "export the trial as C3D")
     ezc3d = _ezc3d(field)
     try:
         c = ezc3d.c3d(str(path))
-    except (RuntimeError, ValueError, OSError) as exc:
+    except (RuntimeError, ValueError, OSError, IndexError, KeyError, MemoryError) as exc:
         raise InputError(field, f"{path}: not a readable C3D file ({exc})", "export the trial as C3D") from None
     point = c["parameters"]["POINT"]
     labels = [str(x).strip().split(":")[-1] for x in point["LABELS"]["value"]]
