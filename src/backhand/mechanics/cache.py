@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import io
 import logging
 import os
+import pickletools
 import shutil
 import sys
 from collections.abc import Callable, Iterable
@@ -106,6 +108,46 @@ def import_module(path: Path):
     return module
 
 
+# numba's cache files next to a generated module: the index holds two pickles (numba's version,
+# then the source stamp and overloads), each data file one. numba unpickles them on a function's
+# first call and fails there for good when one is truncated, so they are checked before import.
+_PICKLES_PER_FILE = {".nbi": 2, ".nbc": 1}
+
+
+def _whole_pickles(raw: bytes) -> int:
+    """How many complete pickles ``raw`` holds end to end (parsed, never executed); -1 when the
+    bytes end inside one or hold anything else."""
+    stream = io.BytesIO(raw)
+    count = 0
+    try:
+        while stream.tell() < len(raw):
+            for _ in pickletools.genops(stream):
+                pass
+            count += 1
+    except Exception:  # truncated or garbled: pickletools raises ValueError and others
+        return -1
+    return count
+
+
+def damaged_compiled(path: Path) -> str | None:
+    """The first of numba's cache files of the generated module ``path`` that is truncated or
+    unreadable, or None when all are whole."""
+    folder = path.parent / "__pycache__"
+    if not folder.is_dir():
+        return None
+    for file in sorted(folder.glob(f"{path.stem}.*")):
+        expected = _PICKLES_PER_FILE.get(file.suffix)
+        if expected is None:
+            continue
+        try:
+            raw = file.read_bytes()
+        except OSError:
+            return file.name
+        if _whole_pickles(raw) != expected:
+            return file.name
+    return None
+
+
 def discard_compiled(path: Path) -> None:
     """Remove numba's on-disk compilation of a generated module (its index and data files)."""
     stem = path.stem
@@ -119,6 +161,11 @@ def load_generated(key: str, generate: Callable[[], str], check: Callable[[objec
     """The generated module ``key`` from the cache, built with ``generate()`` when it is missing,
     damaged or fails ``check`` (which raises on a module that does not fit)."""
     path = cache_dir() / f"{key}.py"
+    damaged = damaged_compiled(path)
+    if damaged:  # the generated source may be fine: only numba's compilation is redone
+        log.warning("backhand: warning: recompiling model cache entry %s: numba cache file %s is damaged",
+                    path.name, damaged)
+        discard_compiled(path)
     if path.exists():
         if is_intact(path):
             try:
