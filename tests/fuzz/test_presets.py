@@ -147,7 +147,8 @@ FILE_CASES = file_cases()
 def test_a_bad_value_in_a_preset_is_refused(kind, label, text, names, tmp_path, capsys, workdir):
     path = tmp_path / "user.toml"
     path.write_text(text, encoding="utf-8")
-    assert_refused(KINDS[kind][2](str(path)), capsys, names=names)
+    line = assert_refused(KINDS[kind][2](str(path)), capsys, names=names)
+    assert str(path) in line  # the file is named too
 
 
 @pytest.mark.parametrize("kind, label, content, names", FILE_CASES, ids=[f"{c[0]}:{c[1]}" for c in FILE_CASES])

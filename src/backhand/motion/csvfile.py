@@ -143,7 +143,12 @@ def read_csv(path: str | Path) -> MotionTable:
     except UnicodeDecodeError as exc:
         line = raw[:exc.start].count(b"\n") + 1
         raise InputError("motion", f"{path} is not UTF-8 text (line {line})", "save the file as UTF-8") from None
-    return read_table(text, str(path))
+    try:
+        return read_table(text, str(path))
+    except InputError as exc:  # name the file as well as the column or line
+        if str(path) in exc.problem:
+            raise
+        raise InputError(exc.field, f"{exc.problem} (in {path})", exc.fix) from None
 
 
 def _check_row_lengths(lines: list[str], start: int, source: str) -> None:

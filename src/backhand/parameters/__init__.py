@@ -180,6 +180,13 @@ def read_flat(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], dict
     return values, sources, str(meta.get("description", ""))
 
 
+def in_file(exc: InputError, origin: str) -> InputError:
+    """The same error with the file it came from named (once)."""
+    if origin in exc.problem:
+        return exc
+    return InputError(exc.field, f"{exc.problem} (in {origin})", exc.fix)
+
+
 def _check_untyped_optional(path: str, value: Any, default: Any, origin: str) -> Any:
     """An optional value without a spec must at least have its default's type."""
     same_type = type(value) is type(default) or (
@@ -202,18 +209,21 @@ def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
         raise InputError(unknown[0], f"not a parameter of a {kind} preset ({origin})",
                          f"did you mean {close[0]}?" if close else "check the spelling")
     checked: dict[str, Any] = {}
-    for path, spec in schema.specs.items():
-        if path not in values:
-            raise InputError(path, f"missing from {kind} preset {origin}", "add it to the file")
-        checked[path] = spec.check(path, values[path])
-    for path, default in schema.optional.items():
-        if path not in values:
-            checked[path] = default
-            sources[path] = "backhand default when the preset does not set it (docs/decisions.md)"
-        elif schema.spec(path) is not None:
-            checked[path] = schema.check(path, values[path])
-        else:
-            checked[path] = _check_untyped_optional(path, values[path], default, origin)
+    try:
+        for path, spec in schema.specs.items():
+            if path not in values:
+                raise InputError(path, f"missing from {kind} preset {origin}", "add it to the file")
+            checked[path] = spec.check(path, values[path])
+        for path, default in schema.optional.items():
+            if path not in values:
+                checked[path] = default
+                sources[path] = "backhand default when the preset does not set it (docs/decisions.md)"
+            elif schema.spec(path) is not None:
+                checked[path] = schema.check(path, values[path])
+            else:
+                checked[path] = _check_untyped_optional(path, values[path], default, origin)
+    except InputError as exc:
+        raise in_file(exc, origin) from None
     name = str(meta.get("name", Path(str(name_or_path)).stem))
     return Preset(name, kind, checked, sources, str(meta.get("description", "")), origin)
 

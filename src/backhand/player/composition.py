@@ -72,19 +72,21 @@ def load_skinfolds(name_or_path: str | Path | None = None) -> Skinfolds:
     """Read a skinfold file (bundled name or path); each site's repeats are averaged."""
     preset = load("subjects", name_or_path or DEFAULT_SKINFOLDS, SKINFOLD_SCHEMA)
     if preset["units"] != "mm":
-        raise InputError("units", f"skinfolds must be in millimetres, got units = {preset['units']!r}",
+        raise InputError("units", f"skinfolds must be in millimetres, got units = {preset['units']!r} "
+                         f"(in {preset.origin})",
                          'set units = "mm" at the top of the file')
     sites = {}
     for site in SKINFOLD_SITES:
         path = f"skinfolds.{site}"
         readings = preset[path]
         if not readings:
-            raise InputError(path, "no readings given", "list the repeated measurements, e.g. [8.5, 8.5]")
+            raise InputError(path, f"no readings given (in {preset.origin})",
+                             "list the repeated measurements, e.g. [8.5, 8.5]")
         for reading in readings:
             if reading <= 0:
-                raise InputError(path, f"a skinfold must be positive, got {reading:g} mm")
+                raise InputError(path, f"a skinfold must be positive, got {reading:g} mm (in {preset.origin})")
             if reading > 100:
-                raise InputError(path, f"{reading:g} mm is not a plausible skinfold",
+                raise InputError(path, f"{reading:g} mm is not a plausible skinfold (in {preset.origin})",
                                  "the file must be in mm")
         if max(readings) - min(readings) > RETEST_SPREAD_MM:
             warnings.warn(f"{path}: repeats differ by more than {RETEST_SPREAD_MM:g} mm; the protocol "

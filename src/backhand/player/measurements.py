@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, load
+from backhand.parameters import Schema, Spec, in_file, load
 
 STANDARD_GRAVITY = 9.81  # m/s^2, as in the thesis's listing (G = -9.81)
 DEFAULT_SUBJECT = "glynn-2007"
@@ -150,10 +150,14 @@ def load_measurements(name_or_path: str | Path | None = None) -> Anthropometry:
     preset = load("subjects", name_or_path or DEFAULT_SUBJECT, SCHEMA)
     units = preset["units"]
     if units != "mm":
-        raise InputError("units", f"measurements must be in millimetres as measured, got units = {units!r}",
+        raise InputError("units", f"measurements must be in millimetres as measured, got units = {units!r} "
+                         f"(in {preset.origin})",
                          'convert every value to mm and set units = "mm" at the top of the file')
     values = {path: preset[path] for path in LAYOUT}
-    check_measurements(values)
+    try:
+        check_measurements(values)
+    except InputError as exc:
+        raise in_file(exc, preset.origin) from None
     height = preset["subject.height_mm"]
     return Anthropometry(preset.name, values, preset["subject.weight_n"], preset["subject.age_years"],
                          None if height is None else float(height), preset.origin)

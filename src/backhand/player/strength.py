@@ -37,7 +37,7 @@ from scipy.optimize import least_squares
 from scipy.special import expit
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, load
+from backhand.parameters import Schema, Spec, in_file, load
 
 ECCENTRIC_SLOPE_RATIO = 4.3  # Yeadon, King & Wilson (2006)
 DEFAULT_PRESET = "glynn-2007"
@@ -145,7 +145,10 @@ def load_strength(name_or_path: str | Path | None = None) -> dict[str, dict[str,
     for joint, movements in MOVEMENTS.items():
         for movement in movements:
             values = preset.section(f"{joint}.{movement}")
-            out.setdefault(joint, {})[movement] = TorqueParameters(**values).check(f"{joint}.{movement}")
+            try:
+                out.setdefault(joint, {})[movement] = TorqueParameters(**values).check(f"{joint}.{movement}")
+            except InputError as exc:
+                raise in_file(exc, preset.origin) from None
     return out
 
 

@@ -51,6 +51,32 @@ def _ezc3d(field: str):
     return ezc3d
 
 
+def _missing_bytes(path: Path) -> int:
+    """How many bytes the file lacks for the frames its header announces (0 when whole or when the
+    header cannot tell). ezc3d reads a cut-off file without complaint and shortens its own header
+    to match, so the original header words are read here (C3D format: 512-byte blocks, 16-bit words:
+    2 = points, 3 = analog values per frame, 4/5 = first/last frame, 7-8 = scale (negative: floats),
+    9 = first data block). Only Intel byte order (processor code 84) is checked."""
+    import struct
+
+    with path.open("rb") as handle:
+        header = handle.read(512)
+        parameter_block = header[0]
+        handle.seek(512 * (parameter_block - 1))
+        parameters = handle.read(4)
+    if len(header) < 512 or len(parameters) < 4 or parameters[3] != 84:
+        return 0
+    points, analog, first, last = struct.unpack_from("<4H", header, 2)
+    (scale,) = struct.unpack_from("<f", header, 12)
+    (data_block,) = struct.unpack_from("<H", header, 16)
+    frames = last - first + 1
+    if frames <= 0 or data_block == 0:
+        return 0
+    size = 4 if scale < 0 else 2
+    expected = 512 * (data_block - 1) + frames * (4 * points + analog) * size
+    return max(0, expected - path.stat().st_size)
+
+
 def read_c3d(path: str | Path, field: str = "FILE") -> MarkerData:
     """Read a C3D file's 3-D points. Labels are stripped of spaces and of a ``Subject:`` prefix."""
     if not str(path).strip():
@@ -73,6 +99,10 @@ def read_c3d(path: str | Path, field: str = "FILE") -> MarkerData:
     data = np.asarray(c["data"]["points"], dtype=float)
     if data.ndim != 3 or data.shape[0] < 3 or data.shape[1] != len(labels):
         raise InputError(field, f"{path}: points of shape {data.shape} do not match {len(labels)} labels")
+    short = _missing_bytes(path)
+    if short:
+        raise InputError(field, f"{path}: {short} bytes short of the frames its header announces (the file is "
+                         "truncated)", "export or copy the trial again")
     units = str(point["UNITS"]["value"][0]).strip().lower() if point.get("UNITS", {}).get("value") else "mm"
     if units not in _UNIT_TO_M:
         raise InputError(field, f"{path}: unknown point unit {units!r}", "use mm, cm or m")
