@@ -72,28 +72,30 @@ def _joined_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
-def _option_names(parser: argparse.ArgumentParser) -> dict[str, str]:
-    """Every argument's destination to the name a user typed (``--end-ms``, or a positional's name)."""
-    names: dict[str, str] = {}
+def _option_names(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, tuple[str, bool]]:
+    """The chosen command's arguments: destination to (the name a user typed, is it an option)."""
+    names: dict[str, tuple[str, bool]] = {}
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            for sub in action.choices.values():
-                names.update({k: v for k, v in _option_names(sub).items() if k not in names})
+            chosen = action.choices.get(getattr(args, action.dest, None) or "")
+            if chosen is not None:
+                names.update(_option_names(chosen, args))
         elif action.option_strings:
-            names.setdefault(action.dest, max(action.option_strings, key=len))
+            names[action.dest] = (max(action.option_strings, key=len), True)
         else:
-            names.setdefault(action.dest, action.metavar or action.dest)
+            names[action.dest] = (action.metavar or action.dest, False)
     return names
 
 
-def refuse_empty(args: argparse.Namespace, names: dict[str, str]) -> None:
-    """An empty option value is an error, never "use the default" (``--out ''`` is not no --out)."""
+def refuse_empty(args: argparse.Namespace, names: dict[str, tuple[str, bool]]) -> None:
+    """An empty value is an error, never "use the default" (``--out ''`` is not no --out)."""
     for dest, value in vars(args).items():
         items = value if isinstance(value, list) else [value]
         for item in items:
             if isinstance(item, str) and not item.strip():
-                option = names.get(dest, dest)
-                raise InputError(option, "is empty", f"give a value, or leave {option} out for its default")
+                name, is_option = names.get(dest, (dest, True))
+                fix = f"give a value, or leave {name} out for its default" if is_option else f"give the {name}"
+                raise InputError(name, "is empty", fix)
 
 
 def _numerical_failure(exc: BaseException, args: argparse.Namespace) -> str:
@@ -119,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread (e.g. called from a test runner's worker thread)
         pass
     try:
-        refuse_empty(args, _option_names(parser))
+        refuse_empty(args, _option_names(parser, args))
         return int(args.handler(args) or 0)
     except InputError as exc:
         print(f"backhand: error: {exc}", file=sys.stderr)

@@ -63,8 +63,8 @@ def _animate(args) -> int:
         from backhand.parameters import parse_assignments
         from backhand.simulation.trial import prepare, simulate
 
-        print(f"backhand: simulating trial {trial} ...", file=sys.stderr)
         setup = prepare(trial, point=args.point, overrides=parse_assignments(args.set), end_ms=args.end_ms)
+        print(f"backhand: simulating trial {trial} ...", file=sys.stderr)  # after the inputs are checked
         run = animate.run_from_result(setup, simulate(setup))
     simulate_s = time.perf_counter() - started
     print(f"backhand: drawing {len(run.series)} samples ...", file=sys.stderr)

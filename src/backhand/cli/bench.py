@@ -25,8 +25,8 @@ def register(subparsers) -> None:
 def _bench(args) -> int:
     from backhand.simulation import benchmark
 
-    if args.repeats < 1:
-        raise InputError("--repeats", "must be at least 1")
+    if not 1 <= args.repeats <= 100:  # a median of more than 100 runs says nothing more, and takes hours
+        raise InputError("--repeats", f"{args.repeats} is outside 1..100", "give e.g. 5")
     result: dict = {"backhand_version": __version__, "cpu_count": os.cpu_count()}
     result.update(benchmark.trial_benchmark(repeats=args.repeats, cold=not args.skip_cold))
     result.update(benchmark.component_timings(args.repeats))
