@@ -132,6 +132,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("backhand: interrupted; no output was left behind", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as exc:  # a file that could not be read or written: the user can fix the path
+        where = exc.filename or "a file"
+        print(f"backhand: error: {where}: {exc.strerror or exc} (check the path, its permissions and the free space)",
+              file=sys.stderr)
+        return EXIT_INPUT
     except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
         if os.environ.get("BACKHAND_DEBUG"):
             raise
