@@ -163,3 +163,24 @@ def test_a_finished_run_folder_has_no_marker_or_staging(monkeypatch, tmp_path):
     assert snapshot(tmp_path) == {"run", "run/trial-36-series.csv", "run/report.html"}
     report.write_outputs(_fake_run(), tmp_path / "run")  # into the existing folder
     assert snapshot(tmp_path) == {"run", "run/trial-36-series.csv", "run/report.html"}
+
+
+def test_written_files_and_folders_have_ordinary_permissions(monkeypatch, tmp_path):
+    """Staging uses private temporary names; what is moved into place must not stay private."""
+    from backhand.report import backhand as report
+
+    mask = os.umask(0o022)
+    try:
+        with Staged() as staged:
+            staged.path(tmp_path / "a.csv").write_text("a")
+        assert (tmp_path / "a.csv").stat().st_mode & 0o777 == 0o644
+
+        def written(result, folder, stem, overrides):
+            (folder / "report.html").write_text("<html></html>")
+            return {"report_html": "report.html"}
+
+        monkeypatch.setattr(report, "_write_all", written)
+        report.write_outputs(_fake_run(), tmp_path / "run")
+        assert (tmp_path / "run").stat().st_mode & 0o777 == 0o755
+    finally:
+        os.umask(mask)

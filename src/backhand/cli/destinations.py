@@ -73,6 +73,12 @@ def check_folder(option: str, text: str | None) -> Path | None:
     return path
 
 
+def current_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 class Staged:
     """Temporary files beside their destinations, moved into place together by :meth:`commit`.
 
@@ -110,7 +116,9 @@ class Staged:
         return temporary
 
     def commit(self) -> None:
+        mode = 0o666 & ~current_umask()  # mkstemp made the file private; the result is an ordinary file
         for temporary, destination in self._pending:
+            os.chmod(temporary, mode)
             os.replace(temporary, destination)
         self._pending.clear()
         self._remove_scratch()

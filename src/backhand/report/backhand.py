@@ -118,6 +118,9 @@ def write_outputs(result, folder: Path, overrides: dict[str, Any] | None = None)
     try:
         names = _write_all(result, staging, stem, overrides)
         if fresh:
+            mask = os.umask(0o022)
+            os.umask(mask)
+            os.chmod(staging, 0o777 & ~mask)  # mkdtemp made it private; the result is an ordinary folder
             os.replace(staging, folder)
         else:
             marker = folder / INCOMPLETE_MARKER
