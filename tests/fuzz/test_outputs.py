@@ -54,6 +54,13 @@ def test_a_bad_experiment_destination_is_refused_before_the_run(command, extra, 
     assert_refused([*command, *[e.format(blocker=blocker) for e in extra], "--json"], capsys, names=names)
 
 
+@pytest.mark.parametrize("out", ["/proc/run.gif", "{blocker}/run.gif", "run.avi", "."])
+def test_a_bad_animation_destination_is_refused_before_the_run(out, capsys, workdir, no_computing, monkeypatch):
+    monkeypatch.setattr("backhand.simulation.trial.prepare", lambda *a, **k: pytest.fail("simulated first"))
+    assert_refused(["animate", "--trial", "36", "--out", out.format(blocker=_blocker(workdir)), "--json"], capsys,
+                   names="--out")
+
+
 @pytest.mark.parametrize("out", ["{blocker}", "{blocker}/run", "/proc/run"])
 def test_a_bad_simulate_folder_is_refused_before_the_run(out, capsys, workdir, no_computing):
     assert_refused(["simulate", "--trial", "36", "--out", out.format(blocker=_blocker(workdir)), "--json"], capsys,

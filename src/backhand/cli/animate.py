@@ -39,12 +39,13 @@ def _trial_number(text: str | None) -> int | None:
 
 
 def _animate(args) -> int:
+    from backhand.cli.destinations import check_file
     from backhand.cli.output import emit
     from backhand.errors import InputError
     from backhand.report import animate
 
-    out = Path(args.out)
-    animate.check_destination(out)  # before any computing
+    out = check_file("--out", args.out, ("gif", "mp4"))  # before any computing: a real write probe
+    animate.check_destination(out)  # and MP4 needs ffmpeg
     views = animate.parse_views(args.views)
     if not (math.isfinite(args.speed) and 0 < args.speed <= 1):
         raise InputError("--speed", f"{args.speed:g} is not a playback speed", "give a fraction of real time in (0, 1]")
