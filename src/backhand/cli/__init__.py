@@ -33,6 +33,7 @@ from backhand.cli import (
     study,
     subject,
 )
+from backhand.cli.output import native_stdout_to_stderr
 from backhand.errors import InputError
 
 COMMAND_MODULES = (presets, parameters, experiment, subject, simulate, animate, motion, study, bench, regenerate)
@@ -122,7 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         pass
     try:
         refuse_empty(args, _option_names(parser, args))
-        return int(args.handler(args) or 0)
+        with native_stdout_to_stderr():
+            return int(args.handler(args) or 0)
     except InputError as exc:
         print(f"backhand: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -7,8 +7,10 @@ every result.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
 import sys
 
 
@@ -62,3 +64,28 @@ def _as_text(result: dict, indent: str = "") -> str:
         else:
             lines.append(f"{indent}{key}: {value}")
     return "\n".join(lines)
+
+
+@contextlib.contextmanager
+def native_stdout_to_stderr():
+    """While a command runs, what compiled libraries print on file descriptor 1 (LAPACK's "On
+    entry to DLASCL ...", say) goes to standard error, so standard output holds only the result.
+    Python's ``sys.stdout`` keeps writing to the real standard output."""
+    try:
+        out_fd, err_fd = sys.stdout.fileno(), sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):  # captured streams (tests): no descriptor to protect
+        yield
+        return
+    original = sys.stdout
+    original.flush()
+    kept = os.dup(out_fd)
+    os.dup2(err_fd, out_fd)
+    sys.stdout = open(os.dup(kept), "w", encoding=original.encoding, errors=original.errors)  # noqa: SIM115
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        sys.stdout.close()
+        sys.stdout = original
+        os.dup2(kept, out_fd)
+        os.close(kept)
