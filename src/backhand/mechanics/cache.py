@@ -76,8 +76,12 @@ def _checksum(body: str) -> str:
 def write_module(path: Path, source: str) -> None:
     body = source if source.endswith("\n") else source + "\n"
     tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(body + _CHECKSUM_PREFIX + _checksum(body) + "\n")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(body + _CHECKSUM_PREFIX + _checksum(body) + "\n")
+        os.replace(tmp, path)
+    except BaseException:  # an interrupt or a full disk leaves no stray temporary file
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def is_intact(path: Path) -> bool:
