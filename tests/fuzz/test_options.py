@@ -106,6 +106,10 @@ def test_a_number_out_of_range_is_refused(command, dest, text, capsys, workdir):
     (["presets", "--show", "rackets/"], "--show"),
     (["presets", "--show", "rackets/no-such"], "rackets"),
     (["experiment", "plate", "--speed", "fast"], "--speed"),
+    (["simulate", "--trial", "36", "--sample-ms", "1e-300"], "--sample-ms"),
+    (["subject", "inertia", "--weight-n", "1e-300"], "--weight-n"),
+    (["subject", "composition", "--weight-n", "10"], "--weight-n"),
+    (["experiment", "plate", "--speed", "1e-300"], "speed"),
 ])
 def test_other_bad_options(argv, names, capsys, workdir):
     assert_refused([*argv, "--json"], capsys, names=names)

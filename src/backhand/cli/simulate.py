@@ -41,6 +41,12 @@ def _simulate(args) -> int:
             raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
     from backhand.cli.destinations import check_folder
 
+    # The trial itself checks 0 < dt <= 5 ms; a step under a microsecond would only fill memory
+    # (the stringbed's fastest mode is about 0.1 ms).
+    if math.isfinite(args.sample_ms) and 0 < args.sample_ms < 1e-3:
+        raise InputError("--sample-ms", f"{args.sample_ms:g} ms is finer than any output needs",
+                         "give 0.001 to 5 ms (0.5 as chapter 6)")
+
     out = check_folder("--out", args.out)  # before the run: a bad folder must not cost it
     overrides = parse_assignments(args.set)
     result = simulate_trial(args.trial, racket=args.racket, point=args.point, overrides=overrides,

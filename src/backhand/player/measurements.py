@@ -96,10 +96,11 @@ _STADIA = [
     *[(f"{side}_foot.perimeter.heel", f"{side}_foot.depth.heel") for side in ("left", "right")],
 ]
 
-# Ranges: a living adult or child; 5000 N is about 510 kg, beyond any recorded body weight, and
-# 3000 mm beyond any recorded height, so only slips of units (or exponents) are refused.
-WEIGHT_SPEC = Spec("positive", "N", description="body weight from the scales", maximum=5000.0)
-AGE_SPEC = Spec("positive", "years", maximum=130.0)
+# Ranges: a living adult or child; 100-5000 N is about 10-510 kg, beyond any recorded body weight
+# either way, 1-130 years any age, and 300-3000 mm any height, so only slips of units (or
+# exponents) are refused.
+WEIGHT_SPEC = Spec("real", "N", description="body weight from the scales", minimum=100.0, maximum=5000.0)
+AGE_SPEC = Spec("real", "years", minimum=1.0, maximum=130.0)
 SCHEMA = Schema(
     kind="subjects",
     specs={
@@ -108,7 +109,7 @@ SCHEMA = Schema(
         "subject.age_years": AGE_SPEC,
     },
     optional={"units": None, "subject.height_mm": None},
-    optional_specs={"subject.height_mm": Spec("positive", "mm", maximum=3000.0)},
+    optional_specs={"subject.height_mm": Spec("real", "mm", minimum=300.0, maximum=3000.0)},
 )
 
 # A measurement under this many millimetres is no human dimension: the file is likely in metres.
