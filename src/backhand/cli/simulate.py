@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 REQUIRED_KEYS = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "ball_speed_out_m_s",
                  "peak_grip_hypothenar_n", "peak_grip_thenar_n")
@@ -35,6 +34,11 @@ def register(subparsers) -> None:
     sim.set_defaults(handler=_simulate)
 
 
+def _line(key: str, value) -> str:
+    return f"  {key}: {value:.4g}" if isinstance(value, int | float) and math.isfinite(value) else \
+        f"  {key}: undefined"
+
+
 def _simulate(args) -> int:
     from backhand.cli.output import emit
     from backhand.errors import InputError
@@ -45,6 +49,15 @@ def _simulate(args) -> int:
         value = getattr(args, name)
         if not (math.isfinite(value) and 0 < value < 1e-2):
             raise InputError(f"--{name}", f"{value:g} is not a usable tolerance", "give a value in (0, 0.01)")
+    from backhand.cli.destinations import check_folder
+
+    # The trial itself checks 0 < dt <= 5 ms; a step under a microsecond would only fill memory
+    # (the stringbed's fastest mode is about 0.1 ms).
+    if math.isfinite(args.sample_ms) and 0 < args.sample_ms < 1e-3:
+        raise InputError("--sample-ms", f"{args.sample_ms:g} ms is finer than any output needs",
+                         "give 0.001 to 5 ms (0.5 as chapter 6)")
+
+    out = check_folder("--out", args.out)  # before the run: a bad folder must not cost it
     overrides = parse_assignments(args.set)
     from backhand.motion.trials import load_trial, load_trial_file
 
@@ -64,13 +77,13 @@ def _simulate(args) -> int:
     from backhand.simulation.trial import in_sign_convention
 
     summary = in_sign_convention(summary, args.signs)
-    if args.out:
+    if out is not None:
         from backhand.report.backhand import write_outputs
 
-        summary["outputs"] = write_outputs(result, Path(args.out), overrides)
+        summary["outputs"] = write_outputs(result, out, overrides)
     kind = "RECONSTRUCTED" if summary["reconstructed"] else "measured"
     text = "\n".join([f"trial {summary['trial']} ({kind} motion), racket {summary['racket']}, "
-                      f"point {summary['point']}"] + [f"  {k}: {summary[k]:.4g}" for k in REQUIRED_KEYS]
+                      f"point {summary['point']}"] + [_line(k, summary.get(k)) for k in REQUIRED_KEYS]
                      + [f"  {k} (5, 50, 95 %): " + ", ".join(f"{v:.4g}" for v in summary[k])
                         for k in ("mpst_range_nm", "mijf_range_n", "mfet_range_nm", "mwmf_range_n") if k in summary])
     emit(summary, args.json, text)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, load
+from backhand.parameters import Schema, Spec, in_file, load
 
 STANDARD_GRAVITY = 9.81  # m/s^2, as in the thesis's listing (G = -9.81)
 DEFAULT_SUBJECT = "glynn-2007"
@@ -96,14 +96,20 @@ _STADIA = [
     *[(f"{side}_foot.perimeter.heel", f"{side}_foot.depth.heel") for side in ("left", "right")],
 ]
 
+# Ranges: a living adult or child; 100-5000 N is about 10-510 kg, beyond any recorded body weight
+# either way, 1-130 years any age, and 300-3000 mm any height, so only slips of units (or
+# exponents) are refused.
+WEIGHT_SPEC = Spec("real", "N", description="body weight from the scales", minimum=100.0, maximum=5000.0)
+AGE_SPEC = Spec("real", "years", minimum=1.0, maximum=130.0)
 SCHEMA = Schema(
     kind="subjects",
     specs={
         **{path: Spec("positive", "mm") for path in LAYOUT},
-        "subject.weight_n": Spec("positive", "N", description="body weight from the scales"),
-        "subject.age_years": Spec("positive", "years"),
+        "subject.weight_n": WEIGHT_SPEC,
+        "subject.age_years": AGE_SPEC,
     },
     optional={"units": None, "subject.height_mm": None},
+    optional_specs={"subject.height_mm": Spec("real", "mm", minimum=300.0, maximum=3000.0)},
 )
 
 # A measurement under this many millimetres is no human dimension: the file is likely in metres.
@@ -136,7 +142,7 @@ class Anthropometry:
     def with_weight(self, weight_n: float | None) -> Anthropometry:
         if weight_n is None:
             return self
-        weight_n = Spec("positive", "N").check("--weight-n", weight_n)
+        weight_n = WEIGHT_SPEC.check("--weight-n", weight_n)
         return Anthropometry(self.name, self.values_mm, weight_n, self.age_years, self.height_mm, self.origin)
 
 
@@ -145,10 +151,14 @@ def load_measurements(name_or_path: str | Path | None = None) -> Anthropometry:
     preset = load("subjects", name_or_path or DEFAULT_SUBJECT, SCHEMA)
     units = preset["units"]
     if units != "mm":
-        raise InputError("units", f"measurements must be in millimetres as measured, got units = {units!r}",
+        raise InputError("units", f"measurements must be in millimetres as measured, got units = {units!r} "
+                         f"(in {preset.origin})",
                          'convert every value to mm and set units = "mm" at the top of the file')
     values = {path: preset[path] for path in LAYOUT}
-    check_measurements(values)
+    try:
+        check_measurements(values)
+    except InputError as exc:
+        raise in_file(exc, preset.origin) from None
     height = preset["subject.height_mm"]
     return Anthropometry(preset.name, values, preset["subject.weight_n"], preset["subject.age_years"],
                          None if height is None else float(height), preset.origin)
