@@ -31,9 +31,17 @@ class Spec:
             return list(self.choices)
         if self.kind == "bool":
             return [False, True]
-        low = {"positive": 0.0, "nonnegative": 0.0, "fraction": 0.0}.get(self.kind, self.minimum)
+        low = {"positive": self.smallest, "nonnegative": 0.0, "fraction": 0.0}.get(self.kind, self.minimum)
         high = 1.0 if self.kind == "fraction" else self.maximum
         return [None if math.isinf(low) else low, None if math.isinf(high) else high]
+
+    @property
+    def smallest(self) -> float:
+        """The least positive value: the given minimum, else a millionth of the maximum (a positive
+        quantity six decades below its largest plausible value is a slip of units), else 0."""
+        if self.minimum > 0:
+            return self.minimum
+        return self.maximum * 1e-6 if math.isfinite(self.maximum) else 0.0
 
     def with_bounds(self, minimum: float = -math.inf, maximum: float = math.inf) -> Spec:
         return replace(self, minimum=minimum, maximum=maximum)
@@ -67,7 +75,8 @@ class Spec:
             raise InputError(path, f"must not be negative{self._unit()}, got {value:g}")
         if kind == "fraction" and not 0 <= value <= 1:
             raise InputError(path, f"must lie between 0 and 1, got {value:g}")
-        if not self.minimum <= value <= self.maximum:
+        low = self.smallest if kind == "positive" else self.minimum
+        if not low <= value <= self.maximum:
             low, high = self.range
             raise InputError(path, f"{value:g}{self._unit()} is outside the physical range",
                              f"give a value in [{'-inf' if low is None else f'{low:g}'}, "
