@@ -20,14 +20,13 @@ def _strict(text):
 
 
 def test_a_numerical_failure_is_status_3_with_nothing_on_stdout():
-    # A vanishing grip radius makes the initial grip forces' least-squares solve fail inside LAPACK,
-    # which prints its complaint on file descriptor 1 itself.
-    result = _run("simulate", "--trial", "36", "--end-ms", "1", "--set", "grip.radius_m=1e-300", "--json")
+    # Tolerances far below round-off make the step size underflow at once.
+    result = _run("simulate", "--trial", "36", "--end-ms", "1", "--rtol", "1e-15", "--atol", "1e-30", "--json")
     assert result.returncode == 3
     assert result.stdout == ""
     assert "Traceback" not in result.stderr
     failed = [line for line in result.stderr.splitlines() if line.startswith("backhand: run failed:")]
-    assert len(failed) == 1 and "grip.radius_m=1e-300" in failed[0]
+    assert len(failed) == 1 and "step size underflow" in failed[0] and "--rtol" in failed[0]
 
 
 def test_a_window_ending_in_contact_is_strict_json():

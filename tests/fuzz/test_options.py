@@ -25,13 +25,18 @@ BASE = {
     ("motion", "from-c3d"): ["x.c3d"], ("motion", "plot"): ["x.csv"],
     ("study", "chapter5"): [], ("study", "chapter6"): [],
     ("bench",): [], ("regenerate-shipped",): [],
+    ("identify", "stringbed"): ["--racket", "lm8-57", "--cor", "x.csv"],
+    ("identify", "frame"): ["--racket", "lm8-57", "--trace", "x.csv", "--plane", "out"],
+    ("identify", "friction"): ["--racket", "lm8-57", "--angles", "x.csv"],
 }
 # Number options that legitimately take any sign; they must still refuse non-finite values.
 NOT_FINITE = ("nan", "inf", "-inf")
 # Numbers far outside every option's range (the ranges are in each option's help and checks).
 ABSURD = ("1e300", "-1e300")
 # Options that do not bound their values because the file they go with is read first.
-FILE_FIRST = {("motion", "from-c3d")}
+FILE_FIRST = {("motion", "from-c3d"), ("identify", "stringbed"), ("identify", "frame"), ("identify", "friction")}
+# Any non-negative integer below 2**32 is a seed: refuse a negative one and one past the range.
+SEED_TEXTS = ("-1", "99999999999")
 
 
 def leaves(parser: argparse.ArgumentParser, prefix=()):
@@ -67,7 +72,8 @@ LEAVES = dict(leaves(build_parser()))
 EMPTY_CASES = [(command, action.dest) for command, parser in LEAVES.items() for action in value_actions(parser)]
 NUMBER_CASES = [(command, action.dest, text) for command, parser in LEAVES.items() if command not in FILE_FIRST
                 for action in value_actions(parser) if action.type in (float, int)
-                for text in (NOT_FINITE + ABSURD if action.type is float else ("-1000000000", "1000000000"))]
+                for text in (NOT_FINITE + ABSURD if action.type is float
+                             else SEED_TEXTS if action.dest == "seed" else ("-1000000000", "1000000000"))]
 
 
 def _action(command, dest):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from backhand.cli import checks
+
 DEFAULT_METHOD = "lsq"  # chosen by measurement: docs/identification.md, "SA against the modern methods"
 
 
@@ -67,6 +69,8 @@ def _sa_settings(args):
     from backhand.errors import InputError
     from backhand.identification.optimise import SASettings
 
+    checks.seed(args.seed)  # every handler reads its optimiser settings first
+    checks.bounded("--max-evaluations", args.max_evaluations, 1, 10_000_000, "an evaluation budget")
     if args.sa_temperature is None:
         return None
     if not args.sa_temperature > 0:

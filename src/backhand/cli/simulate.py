@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from backhand.cli import checks
+
 REQUIRED_KEYS = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n", "contact_time_ms", "ball_speed_out_m_s",
                  "peak_grip_hypothenar_n", "peak_grip_thenar_n")
 
@@ -57,6 +59,8 @@ def _simulate(args) -> int:
         raise InputError("--sample-ms", f"{args.sample_ms:g} ms is finer than any output needs",
                          "give 0.001 to 5 ms (0.5 as chapter 6)")
 
+    checks.seed(args.seed)
+    checks.bounded("--ensemble", args.ensemble, 1, 1000, "an ensemble size")
     out = check_folder("--out", args.out)  # before the run: a bad folder must not cost it
     overrides = parse_assignments(args.set)
     from backhand.motion.trials import load_trial, load_trial_file

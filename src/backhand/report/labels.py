@@ -152,6 +152,18 @@ SUMMARY_LABELS: dict[str, tuple[str, str]] = {
     "inbound_normal_speed_m_s": ("inbound ball speed normal to the strings", "m/s"),
     "peak_handle_twist_moment_nm": ("peak moment of the racket on the hand about the handle", "N m"),
     "warnings": ("warnings (quantities this run cannot define)", ""),
+    "mfet_humeral_nm": ("peak elbow torque about the humeral flexion axis", "N m"),
+    "torque_limit_violations": ("peak net torque / maximum voluntary torque, per joint and movement", ""),
+    "torque_limits_exceeded": ("joint movements whose net torque exceeds the subject's strength", ""),
+    **{f"no_ball_{key}": (f"{name}, same swing without the ball", unit) for key, (name, unit) in (
+        ("mijf_n", ("MIJF", "N")), ("mfet_nm", ("MFET", "N m")), ("mpst_nm", ("MPST", "N m")),
+        ("peak_grip_hypothenar_n", ("peak hypothenar grip force", "N")),
+        ("peak_grip_thenar_n", ("peak thenar grip force", "N")))},
+    **{f"impact_increment_{key}": (f"{name}: with the ball minus without", unit) for key, (name, unit) in (
+        ("mijf_n", ("MIJF", "N")), ("mfet_nm", ("MFET", "N m")), ("mpst_nm", ("MPST", "N m")),
+        ("magnitude_mfet_nm", ("|MFET|", "N m")), ("magnitude_mpst_nm", ("|MPST|", "N m")),
+        ("peak_grip_hypothenar_n", ("peak hypothenar grip force", "N")),
+        ("peak_grip_thenar_n", ("peak thenar grip force", "N")))},
 }
 
 

@@ -169,6 +169,8 @@ def write_trial_file(capture: Capture, path, template=None, number: int = 99) ->
     sections: dict[str, list[str]] = {}
     top = []
     for k, v in values.items():
+        if v is None:  # an optional field the template leaves unset: TOML has no null
+            continue
         head, _, rest = k.rpartition(".")
         line = f"{rest} = {{ value = {_toml_value(v)}, source = {_toml_value(sources[k])} }}"
         (sections.setdefault(head, []) if head else top).append(line)
