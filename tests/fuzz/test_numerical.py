@@ -24,12 +24,17 @@ def strict(text: str) -> dict:
 
 @pytest.mark.parametrize("argv, names", [
     (["simulate", "--trial", "36", "--end-ms", "1", "--rtol", "1e-30", "--atol", "1e-30"], "step size underflow"),
-    (["simulate", "--trial", "36", "--end-ms", "1", "--set", "wobbling.forearm.mass_kg=1e-300"],
-     "wobbling.forearm.mass_kg=1e-300"),
 ])
 def test_a_run_that_fails_numerically_is_one_line_with_status_3(argv, names, capsys, workdir):
     line = assert_refused([*argv, "--json"], capsys, names=names, statuses=(NUMERICAL_FAILURE,))
     assert " ms" in line  # when it failed
+
+
+def test_a_vanishing_mass_is_refused_by_its_range_before_any_run(capsys, workdir):
+    # a positive quantity six decades below its largest plausible value is a slip of units
+    line = assert_refused(["simulate", "--trial", "36", "--end-ms", "1", "--set", "wobbling.forearm.mass_kg=1e-300",
+                           "--json"], capsys, names="wobbling.forearm.mass_kg")
+    assert "physical range" in line
 
 
 @pytest.mark.parametrize("error", [
