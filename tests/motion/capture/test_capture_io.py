@@ -63,3 +63,9 @@ def test_round_trip_to_simulate(synthetic, tmp_path):
     trial = dataclasses.replace(load_trial(36), motion_path=csv_path)
     result = simulate(prepare(trial, end_ms=5))
     assert np.isfinite(result.series.to_numpy(dtype=float)).all()
+    # the trial file written beside the motion runs as a user's own trial (simulate --trial-file)
+    from backhand.motion.trials import load_trial_file
+
+    own = load_trial_file(tmp_path / "captured.toml")
+    assert own.motion_path == csv_path.resolve() and own.reconstructed is False
+    assert np.isfinite(simulate(prepare(own, end_ms=5)).series.to_numpy(dtype=float)).all()

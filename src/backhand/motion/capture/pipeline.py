@@ -166,6 +166,8 @@ def write_trial_file(capture: Capture, path, template=None, number: int = 99) ->
         measured["impact.ball_position_m"] = [round(x, 6) for x in r["ball_position_m"]]
     for k, v in measured.items():
         values[k], sources[k] = v, f"measured: {capture.source} (backhand motion from-c3d)"
+    values["motion.file"] = csv_path.name  # read by simulate --trial-file, relative to this file
+    sources["motion.file"] = "the joint angles written beside this file by backhand motion from-c3d"
     sections: dict[str, list[str]] = {}
     top = []
     for k, v in values.items():
