@@ -13,12 +13,14 @@ preset name is accepted.
 from __future__ import annotations
 
 import difflib
+import hashlib
 import stat
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from backhand.errors import InputError
@@ -197,8 +199,37 @@ def _check_untyped_optional(path: str, value: Any, default: Any, origin: str) ->
                      f"e.g. {path} = {default!r}")
 
 
+_LOADED: dict[tuple, Preset] = {}
+
+
+def _file_stamp(kind: str, name_or_path: str | Path) -> tuple | None:
+    """Which file a preset name or path means, and a digest of its bytes (None when it is not a
+    plain readable file: the full read then says why)."""
+    text = str(name_or_path)
+    path = Path(text) if text.endswith(".toml") else Path(str(PRESET_ROOT / kind / f"{text}.toml"))
+    try:
+        if not path.is_file():
+            return None
+        return str(path.resolve()), hashlib.sha1(path.read_bytes()).hexdigest()
+    except (OSError, ValueError):
+        return None
+
+
 def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
-    """Read, flatten and validate a preset (a bundled name, or a path to a ``.toml`` file)."""
+    """Read, flatten and validate a preset (a bundled name, or a path to a ``.toml`` file). A file
+    is parsed and validated once per content (a prepared problem reads nothing; this makes
+    repeated public calls cheap too); the preset returned is read-only."""
+    stamp = _file_stamp(kind, name_or_path)
+    key = (kind, str(name_or_path), id(schema), stamp)
+    if stamp is not None and key in _LOADED:
+        return _LOADED[key]
+    preset = _load(kind, name_or_path, schema)
+    if stamp is not None:
+        _LOADED[key] = preset
+    return preset
+
+
+def _load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
     table, origin = _read(kind, name_or_path)
     meta = _meta(table, origin)
     values, sources = flatten(table, origin=origin)
@@ -225,7 +256,8 @@ def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:
     except InputError as exc:
         raise in_file(exc, origin) from None
     name = str(meta.get("name", Path(str(name_or_path)).stem))
-    return Preset(name, kind, checked, sources, str(meta.get("description", "")), origin)
+    return Preset(name, kind, MappingProxyType(checked), MappingProxyType(sources), str(meta.get("description", "")),
+                  origin)
 
 
 def parse_assignments(items: Iterable[str]) -> dict[str, Any]:
