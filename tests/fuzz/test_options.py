@@ -28,13 +28,15 @@ BASE = {
     ("identify", "stringbed"): ["--racket", "lm8-57", "--cor", "x.csv"],
     ("identify", "frame"): ["--racket", "lm8-57", "--trace", "x.csv", "--plane", "out"],
     ("identify", "friction"): ["--racket", "lm8-57", "--angles", "x.csv"],
+    ("identify", "ball"): ["--traces", "x.csv"],
 }
 # Number options that legitimately take any sign; they must still refuse non-finite values.
 NOT_FINITE = ("nan", "inf", "-inf")
 # Numbers far outside every option's range (the ranges are in each option's help and checks).
 ABSURD = ("1e300", "-1e300")
 # Options that do not bound their values because the file they go with is read first.
-FILE_FIRST = {("motion", "from-c3d"), ("identify", "stringbed"), ("identify", "frame"), ("identify", "friction")}
+FILE_FIRST = {("motion", "from-c3d"), ("identify", "stringbed"), ("identify", "frame"), ("identify", "friction"),
+              ("identify", "ball")}
 # Any non-negative integer below 2**32 is a seed: refuse a negative one and one past the range.
 SEED_TEXTS = ("-1", "99999999999")
 

@@ -54,6 +54,13 @@ def register(subparsers) -> None:
     _output_args(frame, "racket")
     frame.set_defaults(handler=_frame)
 
+    ball = kinds.add_parser("ball", help="ball contact stiffness and damping laws from force-plate traces (5.5.1)")
+    ball.add_argument("--traces", required=True, metavar="FILE", help="CSV: speed_in_m_s, time_s, force_n")
+    ball.add_argument("--ball", default="pro-penn-titanium", help="ball preset the identified laws go into")
+    _optimiser_args(ball, 300)
+    _output_args(ball, "ball")
+    ball.set_defaults(handler=_ball)
+
     friction = kinds.add_parser("friction", help="stringbed friction coefficients from oblique impacts (5.5.2)")
     friction.add_argument("--racket", required=True, help="racket preset or .toml file")
     friction.add_argument("--angles", required=True, metavar="FILE",
@@ -151,5 +158,29 @@ def _friction(args) -> int:
                                            f"score {fit.result.score:.2f} %, 5.5.2")
     lines = [f"{k} = {v:.4g}" for k, v in summary["parameters"].items()]
     lines.append(f"score {summary['score_percent']:.2f} % over {len(table)} rows; preset {summary['preset_file']}")
+    emit(summary, args.json, "\n".join(lines))
+    return 0
+
+
+def _ball(args) -> int:
+    from backhand.cli.output import emit
+    from backhand.identification import ball
+    from backhand.identification.presets import write_preset
+    from backhand.parameters.ball import load_ball
+
+    traces = ball.read_traces(args.traces)
+    fit = ball.identify_ball(traces, args.ball, method=args.method, seed=args.seed,
+                             max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
+                             progress=not args.no_progress, sa=_sa_settings(args))
+    summary = fit.summary()
+    base = load_ball(args.ball)
+    path = write_preset(_preset_path(args, base.name), base,
+                        {k.removeprefix("ball."): v for k, v in fit.parameters.items()},
+                        f"identified from {Path(args.traces).name} by backhand identify ball (5.5.1, Table 5.9)",
+                        f"{base.name}-identified", f"{base.name} with contact laws identified from force-plate traces")
+    summary["preset_file"] = str(path)
+    lines = [f"{r['speed_in_m_s']:g} m/s: k {r['stiffness_n_m']:.0f} N/m, c {r['damping_ns_m']:.2f} N s/m, "
+             f"contact {r['contact_time_ms']:.2f} ms, RMS {r['rms_percent']:.2f} %" for r in summary["per_trace"]]
+    lines += [f"{k} = {v:.6g}" for k, v in summary["parameters"].items()] + [f"preset written to {path}"]
     emit(summary, args.json, "\n".join(lines))
     return 0

@@ -23,6 +23,8 @@ def _toml_value(value) -> str:
         if not math.isfinite(value):
             raise ValueError(f"cannot write the non-finite value {value!r} to a preset")
         return repr(float(value)) if isinstance(value, float) else str(value)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     return json.dumps(str(value))  # a JSON string is a valid TOML basic string
 
 
@@ -40,14 +42,15 @@ def write_preset(path: str | Path, base: Preset, identified: Mapping[str, float]
     for key, value in base.values.items():
         if value is None:
             continue  # an optional value the base preset leaves unset
-        head, _, rest = key.partition(".")
+        head, _, rest = key.rpartition(".")  # "" for a top-level value (a ball preset's)
         given = key in identified
         leaf = identified[key] if given else value
         cite = source if given else base.sources.get(key, "")
         tables.setdefault(head, []).append(f"{rest} = {{ value = {_toml_value(leaf)}, source = {_toml_value(cite)} }}")
     lines = ["# Written by backhand identify. Identified values name their data in their source.",
-             "[meta]", f"name = {_toml_value(name)}", f"description = {_toml_value(description)}", ""]
-    for head, rows in tables.items():
+             *tables.pop("", []), "", "[meta]", f"name = {_toml_value(name)}",
+             f"description = {_toml_value(description)}", ""]
+    for head, rows in tables.items():  # top-level values must come before the first table
         lines += [f"[{head}]", *rows, ""]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines))
