@@ -29,6 +29,17 @@ def _output_args(parser, what: str) -> None:
 
 
 def register(subparsers) -> None:
+    evaluate = subparsers.add_parser("evaluate", help="score a simulation against a performance: S_MOD (6.2.2)")
+    evaluate.add_argument("--trial", required=True, help="bundled trial number (as simulate --trial)")
+    evaluate.add_argument("--performance", required=True, metavar="FILE",
+                          help="CSV: time_s, racket_point_x_m, _y_m, _z_m, hand_racket_angle_1_rad, _2_rad, _3_rad")
+    evaluate.add_argument("--contact-time-ms", type=float, help="measured contact time (default: the trial file's)")
+    evaluate.add_argument("--ball-speed-out-m-s", type=float,
+                          help="measured outbound ball speed (default: the trial file's)")
+    evaluate.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="as simulate --set")
+    evaluate.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    evaluate.set_defaults(handler=_evaluate)
+
     identify = subparsers.add_parser("identify", help="identify model parameters from measurements (chapters 4, 5)")
     kinds = identify.add_subparsers(dest="procedure", required=True, parser_class=type(identify))
 
@@ -183,4 +194,38 @@ def _ball(args) -> int:
              f"contact {r['contact_time_ms']:.2f} ms, RMS {r['rms_percent']:.2f} %" for r in summary["per_trace"]]
     lines += [f"{k} = {v:.6g}" for k, v in summary["parameters"].items()] + [f"preset written to {path}"]
     emit(summary, args.json, "\n".join(lines))
+    return 0
+
+
+def _evaluate(args) -> int:
+    import math
+
+    import numpy as np
+
+    from backhand.cli.output import emit
+    from backhand.errors import InputError
+    from backhand.motion.trials import load_trial
+    from backhand.parameters import parse_assignments
+    from backhand.simulation.performance import read_performance, s_mod
+    from backhand.simulation.trial import simulate_trial
+
+    for option, value in (("--contact-time-ms", args.contact_time_ms),
+                          ("--ball-speed-out-m-s", args.ball_speed_out_m_s)):
+        if value is not None and not (math.isfinite(value) and 0 < value <= 100):
+            raise InputError(option, f"{value:g} is not a measured value", "give a positive value up to 100")
+    performance = read_performance(args.performance)
+    trial = load_trial(args.trial)
+    result = simulate_trial(trial, overrides=parse_assignments(args.set))
+    measured_contact = args.contact_time_ms if args.contact_time_ms is not None else trial.contact_time_ms
+    measured_speed = (args.ball_speed_out_m_s if args.ball_speed_out_m_s is not None
+                      else float(np.linalg.norm(trial.ball_outbound_velocity_m_s)))
+    s = result.summary
+    score = s_mod(result.racket_kinematics, performance, (s.get("contact_time_ms"), measured_contact),
+                  (s.get("ball_speed_out_m_s"), measured_speed))
+    out = {"trial": trial.number, "reconstructed": trial.reconstructed, **score,
+           "simulated": {"contact_time_ms": s.get("contact_time_ms"),
+                         "ball_speed_out_m_s": s.get("ball_speed_out_m_s")},
+           "measured": {"contact_time_ms": measured_contact, "ball_speed_out_m_s": measured_speed}}
+    lines = [f"S_MOD {score['s_mod_percent']:.3f} %"] + [f"  {k}: {v:.4g}" for k, v in score["components"].items()]
+    emit(out, args.json, "\n".join(lines))
     return 0

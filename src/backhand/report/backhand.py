@@ -164,6 +164,9 @@ def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any]) -> di
         written["series_netcdf"] = f"{stem}-series.nc"
     except ImportError:
         pass
+    if getattr(result, "racket_kinematics", None) is not None:  # a performance file (4.5.2) of this run
+        result.racket_kinematics.to_csv(folder / f"{stem}-racket-kinematics.csv", index=False)
+        written["racket_kinematics_csv"] = f"{stem}-racket-kinematics.csv"
     parameters = dict(result.parameters)
     parameters["overrides"] = overrides
     # `animate --from` re-reads the racket preset: these make the geometry it draws the one simulated.

@@ -47,6 +47,7 @@ from backhand.parameters.racket import (
     racket_parameters,
     split_overrides,
 )
+from backhand.simulation.performance import racket_kinematics
 from backhand.simulation.strength_check import strength_check
 
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
@@ -70,6 +71,7 @@ class BackhandResult:
     summary: dict[str, Any]
     parameters: dict[str, Any]
     timings: dict[str, float] = field(default_factory=dict)
+    racket_kinematics: pd.DataFrame | None = None  # the racket relative to the hand, 4.5.2's format
 
 
 def _grid(end_s: float) -> np.ndarray:
@@ -469,7 +471,8 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
                   "parameter_set": setup.parameters.rows(), "backhand_version": __version__}
     if racket_out:
         parameters["initial_grip_forces"] = {k: racket_out["values"][k] for k in INITIAL_FORCES}
-    return BackhandResult(setup.trial.number, series, summary, parameters, timings)
+    kinematics = racket_kinematics(chain, series) if racket is not None else None
+    return BackhandResult(setup.trial.number, series, summary, parameters, timings, kinematics)
 
 
 def humeral_flexion_torque(chain: ChainState, loads: pd.DataFrame) -> np.ndarray:
