@@ -30,6 +30,7 @@ BASE = {
     ("identify", "friction"): ["--racket", "lm8-57", "--angles", "x.csv"],
     ("identify", "ball"): ["--traces", "x.csv"],
     ("evaluate",): ["--trial", "36", "--performance", "x.csv"],
+    ("identify", "grip"): ["--trial", "36", "--performance", "x.csv"],
 }
 # Number options that legitimately take any sign; they must still refuse non-finite values.
 NOT_FINITE = ("nan", "inf", "-inf")

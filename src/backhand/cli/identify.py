@@ -72,6 +72,16 @@ def register(subparsers) -> None:
     _output_args(ball, "ball")
     ball.set_defaults(handler=_ball)
 
+    grip = kinds.add_parser("grip", help="the eight grip parameters of a trial from racket kinematics (4.5.2)")
+    grip.add_argument("--trial", required=True, help="bundled trial number")
+    grip.add_argument("--performance", required=True, metavar="FILE",
+                      help="CSV: time_s, racket_point_x_m, _y_m, _z_m, hand_racket_angle_1_rad, _2_rad, _3_rad")
+    grip.add_argument("--ball-speed-out-m-s", type=float, help="outbound ball speed for the penalty (4.5.2)")
+    _optimiser_args(grip, 400)
+    grip.add_argument("--no-progress", action="store_true", help="no progress bar on standard error")
+    grip.add_argument("--json", action="store_true", help="print one JSON object on standard output")
+    grip.set_defaults(handler=_grip)
+
     friction = kinds.add_parser("friction", help="stringbed friction coefficients from oblique impacts (5.5.2)")
     friction.add_argument("--racket", required=True, help="racket preset or .toml file")
     friction.add_argument("--angles", required=True, metavar="FILE",
@@ -91,8 +101,8 @@ def _sa_settings(args):
     checks.bounded("--max-evaluations", args.max_evaluations, 1, 10_000_000, "an evaluation budget")
     if args.sa_temperature is None:
         return None
-    if not args.sa_temperature > 0:
-        raise InputError("--sa-temperature", f"{args.sa_temperature:g} is not a temperature", "give a positive value")
+    if not 0 < args.sa_temperature <= 1e6:  # scores are percentages: a million is far above any start
+        raise InputError("--sa-temperature", f"{args.sa_temperature:g} is not a temperature", "give (0, 1e6]")
     return SASettings(t0=args.sa_temperature)
 
 
@@ -228,4 +238,28 @@ def _evaluate(args) -> int:
            "measured": {"contact_time_ms": measured_contact, "ball_speed_out_m_s": measured_speed}}
     lines = [f"S_MOD {score['s_mod_percent']:.3f} %"] + [f"  {k}: {v:.4g}" for k, v in score["components"].items()]
     emit(out, args.json, "\n".join(lines))
+    return 0
+
+
+def _grip(args) -> int:
+    import math
+
+    from backhand.cli.output import emit
+    from backhand.errors import InputError
+    from backhand.identification import grip
+    from backhand.simulation.performance import read_performance
+
+    limit = args.ball_speed_out_m_s
+    if limit is not None and not (math.isfinite(limit) and 0 < limit <= 100):
+        raise InputError("--ball-speed-out-m-s", f"{limit:g} is not a ball speed", "give (0, 100] m/s")
+    sa = _sa_settings(args)  # every option checked before the file is read
+    measured = read_performance(args.performance)
+    fit = grip.identify_grip(args.trial, measured, limit, method=args.method, seed=args.seed,
+                             max_evaluations=args.max_evaluations, checkpoint=args.checkpoint,
+                             progress=not args.no_progress, sa=sa)
+    summary = fit.summary()
+    lines = [f"{k} = {v:.6g}" for k, v in summary["parameters"].items()]
+    lines.append(f"S_GRIP {summary['s_grip_percent']:.3f} % after {summary['evaluations']} evaluations "
+                 f"({args.method}); use them with simulate --set")
+    emit(summary, args.json, "\n".join(lines))
     return 0
