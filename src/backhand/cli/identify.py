@@ -214,9 +214,10 @@ def _evaluate(args) -> int:
 
     from backhand.cli.output import emit
     from backhand.errors import InputError
+    from backhand.identification.data import read_performance
     from backhand.motion.trials import load_trial
     from backhand.parameters import parse_assignments
-    from backhand.simulation.performance import read_performance, s_mod
+    from backhand.simulation.performance import s_mod
     from backhand.simulation.trial import simulate_trial
 
     for option, value in (("--contact-time-ms", args.contact_time_ms),
@@ -247,7 +248,7 @@ def _grip(args) -> int:
     from backhand.cli.output import emit
     from backhand.errors import InputError
     from backhand.identification import grip
-    from backhand.simulation.performance import read_performance
+    from backhand.identification.data import read_performance
 
     limit = args.ball_speed_out_m_s
     if limit is not None and not (math.isfinite(limit) and 0 < limit <= 100):

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
+from backhand.simulation import performance
 
 
 def read_table(path: str | Path, option: str, columns: list[str], optional: tuple[str, ...] = (),
@@ -53,3 +54,12 @@ def points_of(table: pd.DataFrame, option: str, name: str) -> list[tuple[int, in
         raise InputError(option, f"{name} line {line}: point {rows[bad][0]},{cols[bad][0]} is not on the stringbed",
                          "row and column are each -1, 0 or 1 (as --point R,C)")
     return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True)]
+
+
+def read_performance(path: str | Path) -> pd.DataFrame:
+    """Racket kinematics relative to the hand (4.5.2), in :mod:`backhand.simulation.performance`'s format."""
+    table = read_table(path, "--performance", list(performance.COLUMNS))
+    if len(table) < 2 or not np.all(np.diff(table["time_s"].to_numpy()) > 0):
+        raise InputError("--performance", f"{Path(path).name}: time_s must increase over two or more rows",
+                         "give the racket kinematics every 1 ms from impact")
+    return table

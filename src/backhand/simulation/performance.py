@@ -14,8 +14,6 @@ weighted 1/9 each, and the percentage differences of contact time and outbound b
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -43,16 +41,6 @@ def racket_kinematics(chain, series: pd.DataFrame) -> pd.DataFrame:
                                      "racket_handle_angle_1_rad"), strict=True):
         out[name] = series[source].to_numpy()[rows]
     return pd.DataFrame(out)
-
-
-def read_performance(path: str | Path) -> pd.DataFrame:
-    from backhand.identification.data import read_table
-
-    table = read_table(path, "--performance", list(COLUMNS))
-    if len(table) < 2 or not np.all(np.diff(table["time_s"].to_numpy()) > 0):
-        raise InputError("--performance", f"{Path(path).name}: time_s must increase over two or more rows",
-                         "give the racket kinematics every 1 ms from impact")
-    return table
 
 
 def s_mod(simulated: pd.DataFrame, performance: pd.DataFrame, contact_time_ms: tuple[float, float] | None,
