@@ -65,5 +65,5 @@ def test_two_builds_of_the_same_source_are_the_same_bytes():
     assert runs[0] == runs[1] and "def model_rhs(" in runs[0]
 
 
-def test_cache_key_follows_the_model_source():
+def test_a_model_built_from_this_cache_runs():
     assert np.isfinite(experiments.plate(25.0)["cor"])

@@ -64,14 +64,8 @@ class GripRuns:
                 speed = float(np.linalg.norm(v))
             return performance.racket_kinematics(self.chain_samples, series), speed
 
-        def guarded(k, solution):
-            try:
-                return kinematics(k, solution)
-            except SolveError:
-                return None
-
         try:
-            return solve_batch(problems[0], problems, then=guarded)
+            return solve_batch(problems[0], problems, then=kinematics)
         except SolveError:
             return [None for _ in problems]
 

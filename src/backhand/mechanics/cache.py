@@ -15,7 +15,6 @@ import io
 import logging
 import os
 import pickletools
-import shutil
 import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -189,8 +188,3 @@ def load_generated(key: str, generate: Callable[[], str], check: Callable[[objec
     if check:
         check(module)
     return module
-
-
-def clear() -> None:
-    """Empty this version's cache folder."""
-    shutil.rmtree(cache_dir(), ignore_errors=True)

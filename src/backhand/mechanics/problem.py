@@ -110,13 +110,13 @@ class Problem:
         p = self.parameters.copy()
         for name, value in values.items():
             p[self.index(name)] = float(value)
-        problem = replace(self, parameters=p)
-        if "packed_inputs" in self.__dict__:  # the inputs are the same arrays
-            problem.__dict__["packed_inputs"] = self.packed_inputs
-        return problem
+        return self._sharing_inputs(replace(self, parameters=p))
 
     def with_state(self, initial_state: np.ndarray) -> Problem:
-        problem = replace(self, initial_state=np.asarray(initial_state, dtype=float))
+        return self._sharing_inputs(replace(self, initial_state=np.asarray(initial_state, dtype=float)))
+
+    def _sharing_inputs(self, problem: Problem) -> Problem:
+        """``problem`` reusing this one's packed inputs (the same arrays: nothing is packed again)."""
         if "packed_inputs" in self.__dict__:
             problem.__dict__["packed_inputs"] = self.packed_inputs
         return problem
@@ -163,11 +163,6 @@ class Solution:
             if phase.event == name:
                 return phase.t_end
         return None
-
-    def coordinate(self, name: str, speed: bool = False) -> np.ndarray:
-        model = self.problem.model
-        i = model.coordinates.index(name) + (model.n if speed else 0)
-        return self.states[:, i]
 
     def outputs(self, grid_only: bool = False) -> pd.DataFrame:
         """The model's named outputs at the samples (each phase with its own parameters)."""

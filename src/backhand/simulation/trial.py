@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from backhand import __version__
-from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout, parse_point
+from backhand.components.stringbed import GEOMETRY, POINTS, friction_region, node_position, parse_point
 from backhand.errors import InputError
 from backhand.mechanics.model import LINEAR_DOWN, QUINTIC_DOWN, InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
@@ -220,7 +220,7 @@ def racket_initial_pose(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
     handle = grip_axes @ np.array([0.0, g["hypothenar_offset_2_m"], g["hypothenar_offset_3_m"]
                                    + g["half_eminence_spacing_m"]])
     r = setup.racket
-    lateral, along = layout({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY})[LISTING_PARTICLE[setup.point]]
+    lateral, along = node_position({n: r[f"stringbed.geometry.{n}"] for n in GEOMETRY}, setup.point)
     pin = r["frame.pin_from_butt_m"] - r["frame.handle_point_from_butt_m"]
     node = handle + grip_axes @ np.array([lateral, 0.0, pin + along])
     return handle, node
