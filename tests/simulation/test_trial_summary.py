@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from backhand.simulation import trial as sim
-from backhand.simulation.strength_check import AXES
+from backhand.motion.strength_check import AXES
 
 
 @pytest.fixture(scope="module")

@@ -34,6 +34,7 @@ from backhand.errors import InputError
 from backhand.motion import rotations
 from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_state
 from backhand.motion.columns import INDEX, N_SIGNALS
+from backhand.motion.constraints import Constraints, evaluate
 
 BUILDER_VERSION = "2"
 DEG = math.pi / 180.0
@@ -182,35 +183,53 @@ def _values(x: np.ndarray) -> np.ndarray:
 _START = np.array([-0.3, 15.3, 0.5, -45.1, 10.0, -127.5, 19.1, -9.2, -61.9, -14.1, -10.5, 4.2]) * DEG
 
 
+def _pose_priors(priors: Priors) -> list[tuple[int, Prior]]:
+    """(index into the pose vector, prior) of the pose's soft targets; the three shoulder angles
+    are left to the constraints (``priors.free_angle_sd``)."""
+    return [(0, priors.thorax_opening), (1, priors.thorax_lean), (2, priors.thorax_side_bend),
+            (3 + INDEX["elbow_adduction"] - 6, priors.elbow_adduction),
+            (3 + INDEX["elbow_flexion"] - 6, priors.elbow_flexion),
+            (3 + INDEX["wrist_ulnar_deviation"] - 6, priors.wrist_ulnar_deviation),
+            (3 + INDEX["wrist_flexion"] - 6, priors.wrist_flexion),
+            (3 + INDEX["forearm_supination"] - 6, priors.forearm_supination),
+            (11, priors.racket_elevation)]
+
+
+_FREE_POSE = [3 + INDEX[n] - 6 for n in ("shoulder_flexion", "shoulder_horizontal_adduction",
+                                         "shoulder_external_rotation")]
+
+
+def _pose_prior_residuals(x: np.ndarray, priors: Priors) -> list[float]:
+    return [(x[i] - p.mean) / p.sd for i, p in _pose_priors(priors)] + [x[i] / priors.free_angle_sd
+                                                                         for i in _FREE_POSE]
+
+
+HARD_WEIGHT = 1e4  # the impact conditions hold to about a micrometre / microradian
+
+
+def _impact_residuals(state, k: int, x: np.ndarray, targets: ImpactTargets, offset: np.ndarray) -> np.ndarray:
+    """Racket orientation and impact point at sample ``k`` of ``state`` against the trial's
+    (the full matrix difference: a skew-part error would also vanish for a half turn)."""
+    grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
+    hand = state.bodies["hand"]
+    racket = racket_rotation(x[11], targets.face_tilt_rad, targets.face_yaw_rad)
+    turn = (hand.rotation[k] @ grip - racket).ravel()
+    miss = hand.point(offset).position[k] - np.asarray(targets.ball_position_m, dtype=float)
+    return np.concatenate([turn, miss])
+
+
 def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters):
     """Angles at impact (14,), the racket's axes in N and the impact point's offset in the hand."""
-    grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
     offset = _impact_point_offset(targets, params)
-    ball = np.asarray(targets.ball_position_m, dtype=float)
-    pose_priors = [(0, priors.thorax_opening), (1, priors.thorax_lean), (2, priors.thorax_side_bend),
-                   (3 + INDEX["elbow_adduction"] - 6, priors.elbow_adduction),
-                   (3 + INDEX["elbow_flexion"] - 6, priors.elbow_flexion),
-                   (3 + INDEX["wrist_ulnar_deviation"] - 6, priors.wrist_ulnar_deviation),
-                   (3 + INDEX["wrist_flexion"] - 6, priors.wrist_flexion),
-                   (3 + INDEX["forearm_supination"] - 6, priors.forearm_supination),
-                   (11, priors.racket_elevation)]
-    free = [3 + INDEX[n] - 6 for n in ("shoulder_flexion", "shoulder_horizontal_adduction",
-                                       "shoulder_external_rotation")]
     zeros = np.zeros((1, N_SIGNALS))
 
     def residuals(x):
         state = chain_state([0.0], _values(x)[None], zeros, zeros, params)
-        hand = state.bodies["hand"]
-        racket = racket_rotation(x[11], targets.face_tilt_rad, targets.face_yaw_rad)
-        # Constraints, weighted so that they hold to about a micrometre / microradian.
-        # The full matrix difference: a skew-part error would also vanish for a half turn.
-        turn = (hand.rotation[0] @ grip - racket).ravel()
-        miss = hand.point(offset).position[0] - ball
-        soft = [(x[i] - p.mean) / p.sd for i, p in pose_priors] + [x[i] / priors.free_angle_sd for i in free]
-        return np.concatenate([1e4 * turn, 1e4 * miss, soft])
+        return np.concatenate([HARD_WEIGHT * _impact_residuals(state, 0, x, targets, offset),
+                               _pose_prior_residuals(x, priors)])
 
     result = least_squares(residuals, _START, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=5000)
-    constraint = np.abs(result.fun[:12]).max() / 1e4
+    constraint = np.abs(result.fun[:12]).max() / HARD_WEIGHT
     if constraint > 1e-6:
         raise InputError("trial", f"no arm pose reaches the impact point (misses by {constraint:.2g})",
                          "check the impact point and racket")
@@ -218,9 +237,8 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
     return _values(result.x), racket, offset, result
 
 
-def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, params: ChainParameters,
-                 offset: np.ndarray) -> np.ndarray:
-    """Rates at impact nearest the priors (weighted) that give the impact point the measured velocity."""
+def _rate_priors(targets: ImpactTargets, priors: Priors) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sd of each rate at impact (14,)."""
     mean, sd = np.zeros(N_SIGNALS), np.zeros(N_SIGNALS)
     flexion = priors.shoulder_flexion_rate_slice if targets.groundstroke == "slice" else \
         priors.shoulder_flexion_rate_topspin
@@ -238,6 +256,13 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
     }
     for name, prior in table.items():
         mean[INDEX[name]], sd[INDEX[name]] = prior.mean, prior.sd
+    return mean, sd
+
+
+def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, params: ChainParameters,
+                 offset: np.ndarray) -> np.ndarray:
+    """Rates at impact nearest the priors (weighted) that give the impact point the measured velocity."""
+    mean, sd = _rate_priors(targets, priors)
     # The impact point's velocity is linear in the rates: one column per unit rate.
     unit = np.eye(N_SIGNALS)
     state = chain_state(np.zeros(N_SIGNALS), np.repeat(values[None], N_SIGNALS, 0), unit,
@@ -249,45 +274,205 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
     return mean + gain @ (target - jacobian @ mean)
 
 
-def _profile_integral(t, peak: float, width: float) -> np.ndarray:
-    """Integral from 0 to t of the bell g(s) = exp(-((s - peak)^2 - peak^2) / width^2), g(0) = 1."""
+def _bell(t, peak, width):
+    """The rate profile g (g(0) = 1), its integral from 0 and its derivative, at times ``t``."""
+    g = np.exp(-((t - peak) ** 2 - peak**2) / width**2)
     scale = math.exp(peak**2 / width**2) * width * math.sqrt(math.pi) / 2
-    return scale * (erf((t - peak) / width) - erf(-peak / width))
+    integral = scale * (erf((t - peak) / width) - erf(-peak / width))
+    return integral, g, -2.0 * (t - peak) / width**2 * g
 
 
 def _smoothstep(w):
+    """The quintic 10w^3 - 15w^4 + 6w^5 on [0, 1] (flat outside) and its first two derivatives in w."""
     w = np.clip(w, 0.0, 1.0)
-    return w**3 * (10 - 15 * w + 6 * w**2)
+    return w**3 * (10 - 15 * w + 6 * w**2), 30 * w**2 * (1 - w) ** 2, 60 * w * (1 - w) * (1 - 2 * w)
 
 
 _JOINT_GROUPS = (slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 14))  # thorax, shoulder, elbow, wrist
 
 
-def histories(time_s, values0, rates0, targets: ImpactTargets, priors: Priors) -> np.ndarray:
-    """(n, 14) histories: each joint's angles ride its bell-shaped rate profile, the thorax
-    translates steadily, and after impact the wrist is pushed towards flexion."""
+@dataclass(frozen=True)
+class Shape:
+    """The shape of the histories around impact: per joint group (thorax, shoulder, elbow, wrist)
+    the time of its peak rate and the width of its bell, and the forced wrist flexion after impact."""
+
+    peak_s: tuple[float, ...]
+    width_s: tuple[float, ...]
+    wrist_flexion_after_impact_rad: float
+    wrist_flexion_ramp_s: float
+
+
+def motion_derivatives(time_s, values0, rates0, shape: Shape):
+    """(n, 14) values, rates and accelerations: each joint's angles ride its bell-shaped rate
+    profile, the thorax translates steadily, and after impact the wrist is pushed towards flexion."""
     t = np.asarray(time_s, dtype=float)
-    out = values0[None, :] + rates0[None, :] * t[:, None]
-    for group, peak, width in zip(_JOINT_GROUPS, priors.profile_peak_s, priors.profile_width_s, strict=True):
-        shape = _profile_integral(t, peak, width)
-        out[:, group] = values0[None, group] + rates0[None, group] * shape[:, None]
-    out[:, INDEX["wrist_flexion"]] += targets.wrist_flexion_after_impact_rad * _smoothstep(
-        t / priors.wrist_flexion_ramp_s)
-    return out
+    values = values0[None, :] + rates0[None, :] * t[:, None]
+    rates = np.repeat(rates0[None, :], t.size, 0)
+    accelerations = np.zeros_like(values)
+    for group, peak, width in zip(_JOINT_GROUPS, shape.peak_s, shape.width_s, strict=True):
+        integral, g, dg = _bell(t, peak, width)
+        values[:, group] = values0[None, group] + rates0[None, group] * integral[:, None]
+        rates[:, group] = rates0[None, group] * g[:, None]
+        accelerations[:, group] = rates0[None, group] * dg[:, None]
+    ramp = shape.wrist_flexion_ramp_s
+    step, slope, curve = _smoothstep(t / ramp)
+    k, amount = INDEX["wrist_flexion"], shape.wrist_flexion_after_impact_rad
+    values[:, k] += amount * step
+    rates[:, k] += amount * slope / ramp * (t > 0)
+    accelerations[:, k] += amount * curve / ramp**2 * (t > 0)
+    return values, rates, accelerations
+
+
+def histories(time_s, values0, rates0, targets: ImpactTargets, priors: Priors) -> np.ndarray:
+    """(n, 14) histories with the priors' own shape (the prior-only reconstruction)."""
+    return motion_derivatives(time_s, values0, rates0, prior_shape(targets, priors))[0]
+
+
+def prior_shape(targets: ImpactTargets, priors: Priors) -> Shape:
+    return Shape(tuple(priors.profile_peak_s), tuple(priors.profile_width_s),
+                 targets.wrist_flexion_after_impact_rad, priors.wrist_flexion_ramp_s)
+
+
+METHODS = ("constrained", "priors")
 
 
 def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: ChainParameters | None = None,
-                time_s=None) -> Reconstruction:
-    """The reconstructed histories of one trial (see the module notes)."""
+                time_s=None, *, method: str = "constrained", constraints=None) -> Reconstruction:
+    """The reconstructed histories of one trial (see the module notes). ``method="priors"`` is the
+    earlier reconstruction (impact pose, rates, then the priors' shape); ``"constrained"`` starts
+    from it and solves pose, rates and shape together under the statements of
+    :mod:`backhand.motion.constraints`."""
     priors = priors or Priors()
     params = params or ChainParameters.listing()
     if targets.racket not in RACKET_GEOMETRY:
         raise InputError("trial.racket", f"unknown racket {targets.racket!r}",
                          f"choose one of {', '.join(RACKET_GEOMETRY)}")
+    if method not in METHODS:
+        raise InputError("method", f"unknown reconstruction method {method!r}", f"choose one of {', '.join(METHODS)}")
     if time_s is None:
         time_s = np.round(np.arange(-50, 51) * 0.002, 6)  # -0.1 to 0.1 s at 500 Hz
     values0, racket, offset, fit = impact_pose(targets, priors, params)
     rates0 = impact_rates(values0, targets, priors, params, offset)
-    values = histories(time_s, values0, rates0, targets, priors)
-    info = {"racket_elevation_rad": float(fit.x[11]), "pose_prior_cost": float(np.sum(fit.fun[12:] ** 2))}
-    return Reconstruction(np.asarray(time_s), values, values0, rates0, racket, offset, info)
+    shape = prior_shape(targets, priors)
+    info = {"method": method, "racket_elevation_rad": float(fit.x[11]),
+            "pose_prior_cost": float(np.sum(fit.fun[12:] ** 2))}
+    if method == "constrained":
+        values0, rates0, shape, racket, solved = _solve_constrained(
+            targets, priors, params, fit.x, rates0, shape, constraints or Constraints())
+        info.update(solved)
+    values = motion_derivatives(time_s, values0, rates0, shape)[0]
+    return Reconstruction(np.asarray(time_s), values, values0, rates0, racket, offset, info | {"shape": shape})
+
+
+# -- the constrained reconstruction ----------------------------------------------------------------
+
+PEAK_SD_S = 0.005  # how far each group's peak-rate time may move from the priors' (assumed)
+WIDTH_SD = 0.2  # relative spread of each bell's width (assumed)
+WRIST_AFTER_SD_RAD = 5 * DEG  # spread of the forced wrist flexion after impact (assumed)
+VELOCITY_WEIGHT = 1e3  # the impact point's velocity holds to about a millimetre per second
+_N_POSE, _N_SHAPE = 12, 9
+
+
+def _split(x: np.ndarray, ramp_s: float):
+    pose, rates = x[:_N_POSE], x[_N_POSE:_N_POSE + N_SIGNALS]
+    shape = x[_N_POSE + N_SIGNALS:]
+    return pose, rates, Shape(tuple(shape[:4]), tuple(shape[4:8]), float(shape[8]), ramp_s)
+
+
+def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,
+                       rates0: np.ndarray, shape0: Shape, constraints: Constraints):
+    """Pose, rates at impact and shape of the histories solved together: the impact conditions as
+    near-hard residuals, the literature priors as soft ones and the statements of
+    :mod:`backhand.motion.constraints` as one-sided penalties, from the prior-only solution.
+
+    Candidates are evaluated in batches: the chain kinematics and joint loads are vectorised over
+    samples, so the forward-difference Jacobian stacks every perturbed candidate's samples into
+    one call (scipy's own differencing would make one small call per variable)."""
+    from backhand.motion.constraints import in_line_angle
+    from backhand.motion.held_racket import held_racket_loads, rigid_racket
+    from backhand.motion.loads import joint_loads
+    from backhand.motion.strength_check import AXES, demand_ratios
+    from backhand.player.strength import load_strength
+
+    offset = _impact_point_offset(targets, params)
+    grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
+    racket = rigid_racket(targets.racket, RACKET_GEOMETRY[targets.racket].handle_to_centre_m)
+    strength = load_strength()
+    grid = constraints.grid()
+    n_grid = grid.size
+    impact = int(np.flatnonzero(grid == 0.0)[0])
+    window = (grid >= constraints.capability_window_s[0] - 1e-12) & (grid <= constraints.capability_window_s[1] + 1e-12)
+    target_velocity = np.asarray(targets.racket_velocity_m_s, dtype=float)
+    ball = np.asarray(targets.ball_position_m, dtype=float)
+    rate_mean, rate_sd = _rate_priors(targets, priors)
+    peak_prior, width_prior = np.asarray(priors.profile_peak_s), np.asarray(priors.profile_width_s)
+    ramp = shape0.wrist_flexion_ramp_s
+    names = list(INDEX)
+    torque_columns = {a.torque for a in AXES}
+
+    def assess(candidates: np.ndarray):
+        """Per candidate (rows of ``candidates``): residuals, and the statements' evaluation."""
+        parts = [_split(x, ramp) for x in candidates]
+        motions = [motion_derivatives(grid, _values(pose), rates, shape) for pose, rates, shape in parts]
+        values, speeds, accelerations = (np.concatenate([m[i] for m in motions]) for i in range(3))
+        state = chain_state(np.tile(grid, len(parts)), values, speeds, accelerations, params)
+        loads = joint_loads(state, params, held_racket_loads(state, racket, GRIP_ORIENTATION_RAD, params))
+        torques = {c: loads[c].to_numpy() for c in torque_columns}
+        hand = state.bodies["hand"]
+        point = hand.point(offset)
+        in_line = in_line_angle(state, grip)
+        out = []
+        for j, (pose, rates, shape) in enumerate(parts):
+            rows = slice(j * n_grid, (j + 1) * n_grid)
+            v, w = values[rows], speeds[rows]
+            win = np.arange(n_grid)[window] + j * n_grid
+            ratios = demand_ratios({n: values[win, i] for i, n in enumerate(names)},
+                                   {n: speeds[win, i] for i, n in enumerate(names)},
+                                   {c: t[win] for c, t in torques.items()}, strength)
+            statements = evaluate(constraints, grid, v, w, in_line[rows], ratios, grid[window])
+            k = j * n_grid + impact
+            racket_axes = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
+            hard = np.concatenate([(hand.rotation[k] @ grip - racket_axes).ravel(), point.position[k] - ball])
+            velocity = point.velocity[k] - target_velocity
+            residual = np.concatenate([
+                HARD_WEIGHT * hard, VELOCITY_WEIGHT * velocity,
+                _pose_prior_residuals(pose, priors),
+                (rates - rate_mean) / rate_sd,
+                (np.asarray(shape.peak_s) - peak_prior) / PEAK_SD_S,
+                (np.asarray(shape.width_s) / width_prior - 1.0) / WIDTH_SD,
+                [(shape.wrist_flexion_after_impact_rad - shape0.wrist_flexion_after_impact_rad) / WRIST_AFTER_SD_RAD],
+                statements.vector(),
+            ])
+            out.append((residual, statements, float(np.abs(hard).max()), float(np.abs(velocity).max())))
+        return out
+
+    x0 = np.concatenate([pose0, rates0, shape0.peak_s, shape0.width_s, [shape0.wrist_flexion_after_impact_rad]])
+    lower, upper = np.full(x0.size, -np.inf), np.full(x0.size, np.inf)
+    first = _N_POSE + N_SIGNALS
+    lower[first:first + 4], upper[first:first + 4] = -0.060, 0.0  # each group peaks before impact (2.2.7)
+    lower[first + 4:first + 8], upper[first + 4:first + 8] = 0.010, 0.300
+    lower[-1], upper[-1] = 0.0, 30 * DEG
+    x0 = np.clip(x0, lower, upper)
+
+    def residuals(x):
+        return assess(x[None])[0][0]
+
+    def jacobian(x):
+        step = 1e-7 * np.maximum(1.0, np.abs(x))
+        step = np.where(x + step > upper, -step, step)  # stay inside the bounds
+        rows = assess(np.vstack([x, x + np.diag(step)]))
+        base = rows[0][0]
+        return np.column_stack([(r[0] - base) / h for r, h in zip(rows[1:], step, strict=True)])
+
+    fit = least_squares(residuals, x0, jac=jacobian, bounds=(lower, upper), x_scale="jac", max_nfev=300,
+                        xtol=1e-10, ftol=1e-10)
+    (_, statements, hard, velocity), = assess(fit.x[None])
+    if hard > 1e-5 or velocity > 1e-3:
+        raise InputError("trial", f"the constrained reconstruction misses the impact conditions (by {hard:.2g} m "
+                         f"and {velocity:.2g} m/s)", "check the impact point, racket and velocity")
+    pose, rates, shape = _split(fit.x, ramp)
+    racket_axes = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
+    info = {"constraint_excess": statements.worst(), "constraint_measures": statements.measured,
+            "constraint_evaluations": int(fit.nfev), "racket_elevation_rad": float(pose[11]),
+            "impact_miss_m": hard, "impact_velocity_miss_m_s": velocity}
+    return _values(pose), rates, shape, racket_axes, info

@@ -48,7 +48,7 @@ from backhand.parameters.racket import (
     split_overrides,
 )
 from backhand.simulation.performance import racket_kinematics
-from backhand.simulation.strength_check import strength_check
+from backhand.motion.strength_check import strength_check
 
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)

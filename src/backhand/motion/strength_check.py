@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from backhand.player.strength import load_strength, torque_ratios
+from backhand.player.strength import TorqueParameters, load_strength, max_voluntary_torque, torque_ratios
 
 
 @dataclass(frozen=True)
@@ -98,3 +98,25 @@ def strength_check(time_s, angles: dict[str, np.ndarray], rates: dict[str, np.nd
                                     "(angle outside its range or faster than w_max): peak_ratio is null")
             entries.append(entry)
     return entries, warnings
+
+
+def demand_ratios(angles: dict[str, np.ndarray], rates: dict[str, np.ndarray], loads,
+                  strength: dict[str, dict[str, TorqueParameters]], floor_nm: float = 1.0,
+                  cap: float = 10.0) -> dict[str, np.ndarray]:
+    """Per axis of :data:`AXES` (keyed by torque column), the net torque at each sample as a
+    fraction of the maximum voluntary torque in the direction it acts: a smooth, finite measure
+    for optimisers. The maximum is floored at ``floor_nm`` (where the subject has none the
+    ratio is large, not infinite) and the ratio capped at ``cap``."""
+    out = {}
+    for axis in AXES:
+        angle = axis.sign * np.asarray(angles[axis.angle], dtype=float)
+        velocity = axis.sign * np.asarray(rates[axis.angle], dtype=float)
+        torque = axis.sign * np.asarray(loads[axis.torque], dtype=float)
+        limits = []
+        for movement, sense in ((axis.positive, 1.0), (axis.negative, -1.0)):
+            p = strength[axis.joint][movement]
+            used = np.full_like(angle, p.theta_opt_rad) if axis.at_optimum_angle else angle
+            limits.append(max_voluntary_torque(p, used, sense * velocity))
+        limit = np.where(torque >= 0, limits[0], limits[1])
+        out[axis.torque] = np.minimum(np.abs(torque) / np.maximum(limit, floor_nm), cap)
+    return out

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from backhand.player.strength import load_strength, max_voluntary_torque
-from backhand.simulation.strength_check import AXES, strength_check
+from backhand.motion.strength_check import AXES, strength_check
 
 STRENGTH = load_strength()
 TIME = np.linspace(0.0, 0.01, 5)
