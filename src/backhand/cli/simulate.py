@@ -75,7 +75,7 @@ def _simulate(args) -> int:
     if args.ensemble is not None:
         from backhand.simulation.ensemble import run_ensemble
 
-        summary.update(run_ensemble(trial, args.ensemble, args.seed, racket=args.racket,
+        summary.update(run_ensemble(trial, args.ensemble, args.seed, progress=True, racket=args.racket,
                                     point=args.point, overrides=overrides, end_ms=args.end_ms,
                                     sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol))
     from backhand.simulation.trial import in_sign_convention

@@ -33,7 +33,7 @@ class RigidRacket:
 def rigid_racket(name: str, handle_to_centre_m: float) -> RigidRacket:
     """The parts of racket preset ``name`` combined by the parallel-axis theorem; the strings'
     nine particles at ``handle_to_centre_m`` along the long axis."""
-    from backhand.components.stringbed import POINT_NAMES
+    from backhand.components.stringbed import POINTS
     from backhand.parameters.racket import load_racket
 
     r = load_racket(name)
@@ -45,7 +45,7 @@ def rigid_racket(name: str, handle_to_centre_m: float) -> RigidRacket:
         (r["frame.head_mass_kg"], r["frame.pin_from_butt_m"] - handle_point + r["frame.head_com_from_pin_m"],
          (r["frame.head_inertia_transverse_kgm2"], r["frame.head_inertia_frontal_kgm2"],
           r["frame.head_inertia_longitudinal_kgm2"])),
-        (len(POINT_NAMES) * r["stringbed.node_mass_kg"], handle_to_centre_m, (0.0, 0.0, 0.0)),
+        (len(POINTS) * r["stringbed.node_mass_kg"], handle_to_centre_m, (0.0, 0.0, 0.0)),
     ]
     mass = sum(m for m, _, _ in parts)
     com = sum(m * z for m, z, _ in parts) / mass

@@ -36,7 +36,7 @@ from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_
 from backhand.motion.columns import INDEX, N_SIGNALS
 from backhand.motion.constraints import Constraints, evaluate
 
-BUILDER_VERSION = "2"
+BUILDER_VERSION = "3"
 DEG = math.pi / 180.0
 
 # Listing (Appendix 1) INPUT block, trial 36: racket-in-hand orientation and ball at impact.

@@ -4,8 +4,10 @@ The bundled motions are reconstructed (docs/trials.md): the impact conditions ar
 joint-angle histories are not. Each ensemble member draws the reconstruction's uncertain inputs
 within their documented uncertainty (:data:`UNCERTAINTY`; the priors' own standard deviations for
 the literature priors), rebuilds the motion with :func:`backhand.motion.reconstruct.reconstruct`
-(so every member meets the impact constraints: racket orientation and impact point at the ball,
-impact-point velocity equal to the member's racket velocity), and runs the full backhand. The
+as a constrained reconstruction (so every member meets the impact conditions: racket orientation
+and impact point at the ball, impact-point velocity equal to the member's racket velocity; and the
+statements of :mod:`backhand.motion.constraints` to within :data:`ACCEPT_EXCESS` tolerances, else
+it is redrawn), and runs the full backhand. The
 loading measures are reported as their 5 %, 50 % and 95 % values over the members.
 
 Nothing here looks at the thesis's output tables.
@@ -14,8 +16,10 @@ Nothing here looks at the thesis's output tables.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
-from concurrent.futures import ThreadPoolExecutor
+import sys
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -53,6 +57,8 @@ class Member:
     priors: Priors
     motion: JointAngleHistory
     attempts: int
+    constraint_excess: dict[str, float]
+    constraint_measures: dict[str, float]
 
 
 def _clipped_normal(rng: np.random.Generator, size=None) -> np.ndarray | float:
@@ -85,29 +91,55 @@ def draw_inputs(targets: ImpactTargets, rng: np.random.Generator) -> tuple[Impac
     return drawn, priors
 
 
-def members(trial: Trial, n: int, seed: int = 0) -> list[Member]:
-    """``n`` plausible reconstructions of ``trial``; the same seed gives the same members. Each
-    member has its own random stream (seed, index), so members do not depend on one another."""
+# Plausible: no statement broken by more than five tolerances (in line within 30 deg, strength
+# ratios within 1.25, the wrist extending no faster than 2.5 rad/s before impact).
+ACCEPT_EXCESS = 5.0
+
+
+def _build_member(trial_targets_, seed: int, index: int) -> Member:
+    """One member from its own random stream (seed, index), so members do not depend on one another."""
+    rng = np.random.default_rng([seed, index])
+    for attempt in range(1, MAX_ATTEMPTS + 1):
+        drawn, priors = draw_inputs(trial_targets_, rng)
+        try:
+            rec = reconstruct(drawn, priors)
+        except InputError:
+            continue
+        excess = rec.info["constraint_excess"]
+        if max(excess.values()) > ACCEPT_EXCESS:
+            continue
+        motion = JointAngleHistory(rec.time_s, rec.values, noise_sd=0.0,
+                                   source=f"ensemble member {index} (seed {seed}), RECONSTRUCTED")
+        return Member(index, drawn, priors, motion, attempt, excess, rec.info["constraint_measures"])
+    raise InputError("--seed", f"ensemble member {index}: no reconstruction met the constraints in "
+                     f"{MAX_ATTEMPTS} draws", "try another seed")
+
+
+def members(trial: Trial, n: int, seed: int = 0, progress: bool = False) -> list[Member]:
+    """``n`` plausible reconstructions of ``trial``; the same seed gives the same members. Each is
+    a constrained reconstruction (:mod:`backhand.motion.constraints`) of its own draw; the
+    members are built in worker processes (the reconstruction is numpy-bound)."""
     if not (isinstance(n, int) and 1 <= n <= 1000):
         raise InputError("--ensemble", f"{n!r} is not an ensemble size", "give a whole number from 1 to 1000")
     targets = trial_targets(trial)
+    workers = min(n, os.cpu_count() or 1)
+    if workers == 1:
+        built = [_build_member(targets, seed, i) for i in _progress(range(n), n, progress)]
+        return built
+    context = multiprocessing.get_context("spawn")  # no forked copies of the parent's threads
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = [pool.submit(_build_member, targets, seed, i) for i in range(n)]
+        for _ in _progress(as_completed(futures), n, progress):
+            pass
+        return [f.result() for f in futures]
 
-    def build(index: int) -> Member:
-        rng = np.random.default_rng([seed, index])
-        for attempt in range(1, MAX_ATTEMPTS + 1):
-            drawn, priors = draw_inputs(targets, rng)
-            try:
-                rec = reconstruct(drawn, priors)
-            except InputError:
-                continue
-            motion = JointAngleHistory(rec.time_s, rec.values, noise_sd=0.0,
-                                       source=f"ensemble member {index} (seed {seed}), RECONSTRUCTED")
-            return Member(index, drawn, priors, motion, attempt)
-        raise InputError("--seed", f"ensemble member {index}: no reconstruction met the impact constraints in "
-                         f"{MAX_ATTEMPTS} draws", "try another seed")
 
-    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        return list(pool.map(build, range(n)))
+def _progress(iterable, total: int, show: bool):
+    if not show:
+        return iterable
+    from tqdm import tqdm
+
+    return tqdm(iterable, total=total, desc="reconstructing ensemble members", unit="member", file=sys.stderr)
 
 
 def percentiles(values) -> list[float]:
@@ -115,13 +147,13 @@ def percentiles(values) -> list[float]:
     return [float(v) for v in np.percentile(np.asarray(values, dtype=float), [5, 50, 95])]
 
 
-def run_ensemble(trial: Trial, n: int, seed: int = 0, **prepare_kwargs) -> dict[str, Any]:
+def run_ensemble(trial: Trial, n: int, seed: int = 0, progress: bool = False, **prepare_kwargs) -> dict[str, Any]:
     """Solve ``n`` members on every core; the ranges and each member's loading measures."""
     from backhand.models.backhand import model
     from backhand.simulation.trial import prepare, simulate
 
     model("backhand-racket"), model("backhand-wobbling-mass")  # loaded once, before the threads
-    built = members(trial, n, seed)
+    built = members(trial, n, seed, progress)
     setups = [prepare(trial.with_motion(m.motion, f"{trial.description} (ensemble member {m.index})"),
                       **prepare_kwargs) for m in built]
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
@@ -131,7 +163,8 @@ def run_ensemble(trial: Trial, n: int, seed: int = 0, **prepare_kwargs) -> dict[
         s = result.summary
         rows.append({"member": m.index, "attempts": m.attempts, **{key: s[key] for key in MEASURES.values()},
                      "racket_velocity_m_s": list(m.targets.racket_velocity_m_s),
-                     "torque_limits_exceeded": s["torque_limits_exceeded"]})
+                     "torque_limits_exceeded": s["torque_limits_exceeded"],
+                     "constraint_excess": m.constraint_excess, "constraint_measures": m.constraint_measures})
     out: dict[str, Any] = {key: percentiles([r[measure] for r in rows]) for key, measure in MEASURES.items()}
     # MPST, MFET and MWMF are signed peaks, and members may peak with either sign: their sizes too.
     for key, measure in MEASURES.items():
@@ -141,5 +174,7 @@ def run_ensemble(trial: Trial, n: int, seed: int = 0, **prepare_kwargs) -> dict[
                        "uncertainty": {k: {"value": v, "source": why} for k, (v, why) in UNCERTAINTY.items()},
                        "priors": "each literature prior's mean drawn from its own sd (motion.reconstruct.Priors), "
                                  f"cut at {CLIP_SD:g} sd",
+                       "constraints": "each member is a constrained reconstruction (motion.constraints); members "
+                                      f"breaking a statement by more than {ACCEPT_EXCESS:g} tolerances are redrawn",
                        "runs": rows}
     return out
