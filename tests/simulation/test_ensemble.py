@@ -1,10 +1,12 @@
-"""The ensemble of plausible reconstructions: every member meets the impact constraints, the
-same seed gives the same members, and the ranges are the members' percentiles."""
+"""The ensemble of plausible reconstructions: every member meets the impact conditions and the
+statements of motion.constraints, the same seed gives the same members, and the ranges are the
+members' percentiles."""
 
 import numpy as np
 import pytest
 
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
+from backhand.motion.columns import INDEX
 from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, _impact_point_offset, racket_rotation
 from backhand.motion.rotations import matrix
 from backhand.motion.trials import load_trial, trial_targets
@@ -18,7 +20,7 @@ def trial36():
 
 @pytest.fixture(scope="module")
 def members36(trial36):
-    return ensemble.members(trial36, 3, seed=7)
+    return ensemble.members(trial36, 2, seed=7)
 
 
 def test_every_member_meets_the_impact_constraints(trial36, members36):
@@ -43,24 +45,42 @@ def test_every_member_meets_the_impact_constraints(trial36, members36):
         assert np.any(np.abs(drawn) > 1e-6)  # and they were actually perturbed
 
 
+def test_every_member_keeps_the_statements(trial36, members36):
+    """Checked on the member's own motion, not on the solver's report: the racket almost in line
+    with the forearm 7 ms after impact (6.3.4), the wrist extending before impact (2.2.7)."""
+    from backhand.motion.constraints import Constraints, in_line_angle
+
+    c, slack = Constraints(), ensemble.ACCEPT_EXCESS
+    params = ChainParameters.listing()
+    for m in members36:
+        state = chain_state_from_motion(m.motion, np.array([c.in_line_time_s]), params)
+        angle = in_line_angle(state, matrix(*GRIP_ORIENTATION_RAD))[0]
+        assert angle <= c.in_line_max_rad + slack * c.in_line_tolerance_rad
+        _, rates, _ = m.motion.evaluate(np.arange(-0.030, 0.0, 0.002))
+        assert rates[:, INDEX["wrist_flexion"]].max() <= slack * c.wrist_extending_tolerance_rad_s
+        assert max(m.constraint_excess.values()) <= slack
+
+
 def test_members_differ_and_the_same_seed_repeats(trial36, members36):
-    again = ensemble.members(trial36, 3, seed=7)
+    """A member depends only on (seed, index): the first of a one-member ensemble is the first
+    of a larger one, and another seed gives another member."""
+    again = ensemble.members(trial36, 1, seed=7)
     other = ensemble.members(trial36, 1, seed=8)
-    for a, b in zip(members36, again, strict=True):
-        assert np.array_equal(a.motion.samples, b.motion.samples)
+    assert np.array_equal(members36[0].motion.samples, again[0].motion.samples)
     assert not np.allclose(members36[0].motion.samples, members36[1].motion.samples)
     assert not np.allclose(members36[0].motion.samples, other[0].motion.samples)
 
 
-def test_ranges_are_the_members_percentiles_and_repeat_with_the_seed(trial36):
-    first = ensemble.run_ensemble(trial36, 2, seed=2)
-    second = ensemble.run_ensemble(trial36, 2, seed=2)
+def test_ranges_are_the_members_percentiles(trial36, members36):
+    result = ensemble.run_ensemble(trial36, 2, seed=7)
+    runs = result["ensemble"]["runs"]
+    for run, member in zip(runs, members36, strict=True):  # the same members as members() gives
+        assert run["racket_velocity_m_s"] == list(member.targets.racket_velocity_m_s)
     for key, measure in ensemble.MEASURES.items():
-        values = [r[measure] for r in first["ensemble"]["runs"]]
-        p5, median, p95 = first[key]
+        values = [r[measure] for r in runs]
+        p5, median, p95 = result[key]
         assert median == pytest.approx(np.median(values))
         assert min(values) <= p5 <= median <= p95 <= max(values)
-        assert first[key] == second[key]
 
 
 def test_ensemble_size_is_checked(trial36):

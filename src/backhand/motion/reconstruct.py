@@ -17,6 +17,13 @@ motion is rebuilt from what it does give; docs/trials.md describes the method in
 3. Histories over -0.1..+0.1 s: each rate follows one bell-shaped profile, peaking 10 ms before
    impact and falling afterwards ("the body segments slowed down just prior to contact",
    section 2.2.7); after impact the wrist is forced towards flexion (Knudson 2004, section 4.2.2).
+   Steps 1 to 3 alone are ``method="priors"`` (builder version 2).
+4. The constrained reconstruction (``method="constrained"``, the default; builder version 3): from
+   steps 1 to 3, pose, rates and the histories' shape are solved together so that the motion also
+   keeps what the thesis says about its trials (:mod:`backhand.motion.constraints`: racket and
+   forearm almost in line just after impact, swing torques within the subject's strength and low
+   before impact, the wrist extending up to impact and flexing after it, ranges of motion), each
+   statement a one-sided penalty with its documented tolerance.
 
 Nothing here looks at the thesis's output tables (6.1, 6.4 to 6.13).
 """
@@ -34,7 +41,11 @@ from backhand.errors import InputError
 from backhand.motion import rotations
 from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_state
 from backhand.motion.columns import INDEX, N_SIGNALS
-from backhand.motion.constraints import Constraints, evaluate
+from backhand.motion.constraints import Constraints, evaluate, in_line_angle
+from backhand.motion.held_racket import held_racket_loads, rigid_racket
+from backhand.motion.loads import joint_loads
+from backhand.motion.strength_check import AXES, demand_ratios
+from backhand.player.strength import load_strength
 
 BUILDER_VERSION = "3"
 DEG = math.pi / 180.0
@@ -356,10 +367,16 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
     shape = prior_shape(targets, priors)
     info = {"method": method, "racket_elevation_rad": float(fit.x[11]),
             "pose_prior_cost": float(np.sum(fit.fun[12:] ** 2))}
+    constraints = constraints or Constraints()
     if method == "constrained":
-        values0, rates0, shape, racket, solved = _solve_constrained(
-            targets, priors, params, fit.x, rates0, shape, constraints or Constraints())
+        values0, rates0, shape, racket, solved = _solve_constrained(targets, priors, params, fit.x, rates0, shape,
+                                                                    constraints)
         info.update(solved)
+    else:  # the statements are reported for this motion too, not imposed
+        (_, statements, _, _), = _objective(targets, priors, params, shape, constraints)(
+            _pack(fit.x, rates0, shape)[None])
+        info.update({"constraint_excess": statements.worst(), "constraint_measures": statements.measured,
+                     "pose": fit.x.tolist()})
     values = motion_derivatives(time_s, values0, rates0, shape)[0]
     return Reconstruction(np.asarray(time_s), values, values0, rates0, racket, offset, info | {"shape": shape})
 
@@ -379,21 +396,15 @@ def _split(x: np.ndarray, ramp_s: float):
     return pose, rates, Shape(tuple(shape[:4]), tuple(shape[4:8]), float(shape[8]), ramp_s)
 
 
-def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,
-                       rates0: np.ndarray, shape0: Shape, constraints: Constraints):
-    """Pose, rates at impact and shape of the histories solved together: the impact conditions as
-    near-hard residuals, the literature priors as soft ones and the statements of
-    :mod:`backhand.motion.constraints` as one-sided penalties, from the prior-only solution.
+def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, shape0: Shape,
+               constraints: Constraints):
+    """``assess(candidates)``: for each row (pose, rates, shape packed as in :func:`_pack`), the
+    residual vector of the constrained reconstruction, the statements' evaluation and the misses
+    of the impact position/orientation and velocity.
 
     Candidates are evaluated in batches: the chain kinematics and joint loads are vectorised over
     samples, so the forward-difference Jacobian stacks every perturbed candidate's samples into
     one call (scipy's own differencing would make one small call per variable)."""
-    from backhand.motion.constraints import in_line_angle
-    from backhand.motion.held_racket import held_racket_loads, rigid_racket
-    from backhand.motion.loads import joint_loads
-    from backhand.motion.strength_check import AXES, demand_ratios
-    from backhand.player.strength import load_strength
-
     offset = _impact_point_offset(targets, params)
     grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
     racket = rigid_racket(targets.racket, RACKET_GEOMETRY[targets.racket].handle_to_centre_m)
@@ -446,7 +457,47 @@ def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainPara
             out.append((residual, statements, float(np.abs(hard).max()), float(np.abs(velocity).max())))
         return out
 
-    x0 = np.concatenate([pose0, rates0, shape0.peak_s, shape0.width_s, [shape0.wrist_flexion_after_impact_rad]])
+    return assess
+
+
+def _pack(pose: np.ndarray, rates: np.ndarray, shape: Shape) -> np.ndarray:
+    return np.concatenate([pose, rates, shape.peak_s, shape.width_s, [shape.wrist_flexion_after_impact_rad]])
+
+
+def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors: Priors,
+            params: ChainParameters) -> tuple[np.ndarray, np.ndarray]:
+    """The least change to the solved pose and rates that meets the impact conditions exactly
+    (the solve itself meets them to the weight's few micrometres): Gauss-Newton steps of least
+    norm on the pose, then the rates' least-norm correction of :func:`impact_rates`."""
+    offset = _impact_point_offset(targets, params)
+    zeros = np.zeros((_N_POSE + 1, N_SIGNALS))
+    for _ in range(4):
+        step = 1e-7 * np.maximum(1.0, np.abs(pose))
+        candidates = np.vstack([pose, pose + np.diag(step)])
+        state = chain_state(np.zeros(len(candidates)), np.array([_values(x) for x in candidates]), zeros, zeros,
+                            params)
+        misses = [_impact_residuals(state, k, x, targets, offset) for k, x in enumerate(candidates)]
+        jacobian = np.column_stack([(m - misses[0]) / h for m, h in zip(misses[1:], step, strict=True)])
+        pose = pose - np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
+    values = _values(pose)
+    mean, sd = _rate_priors(targets, priors)
+    unit = np.eye(N_SIGNALS)
+    state = chain_state(np.zeros(N_SIGNALS), np.repeat(values[None], N_SIGNALS, 0), unit,
+                        np.zeros((N_SIGNALS, N_SIGNALS)), params)
+    jacobian = state.bodies["hand"].point(offset).velocity.T  # (3, 14): the velocity is linear in the rates
+    weight = sd**2
+    gain = weight[:, None] * jacobian.T @ np.linalg.inv(jacobian @ (weight[:, None] * jacobian.T))
+    return pose, rates + gain @ (np.asarray(targets.racket_velocity_m_s, dtype=float) - jacobian @ rates)
+
+
+def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,
+                       rates0: np.ndarray, shape0: Shape, constraints: Constraints):
+    """Pose, rates at impact and shape of the histories solved together: the impact conditions as
+    near-hard residuals, the literature priors as soft ones and the statements of
+    :mod:`backhand.motion.constraints` as one-sided penalties, from the prior-only solution."""
+    assess = _objective(targets, priors, params, shape0, constraints)
+    ramp = shape0.wrist_flexion_ramp_s
+    x0 = _pack(pose0, rates0, shape0)
     lower, upper = np.full(x0.size, -np.inf), np.full(x0.size, np.inf)
     first = _N_POSE + N_SIGNALS
     lower[first:first + 4], upper[first:first + 4] = -0.060, 0.0  # each group peaks before impact (2.2.7)
@@ -466,13 +517,14 @@ def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainPara
 
     fit = least_squares(residuals, x0, jac=jacobian, bounds=(lower, upper), x_scale="jac", max_nfev=300,
                         xtol=1e-10, ftol=1e-10)
-    (_, statements, hard, velocity), = assess(fit.x[None])
-    if hard > 1e-5 or velocity > 1e-3:
+    pose, rates, shape = _split(fit.x, ramp)
+    pose, rates = _polish(pose, rates, targets, priors, params)
+    (_, statements, hard, velocity), = assess(_pack(pose, rates, shape)[None])
+    if hard > 1e-8 or velocity > 1e-8:
         raise InputError("trial", f"the constrained reconstruction misses the impact conditions (by {hard:.2g} m "
                          f"and {velocity:.2g} m/s)", "check the impact point, racket and velocity")
-    pose, rates, shape = _split(fit.x, ramp)
     racket_axes = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
     info = {"constraint_excess": statements.worst(), "constraint_measures": statements.measured,
             "constraint_evaluations": int(fit.nfev), "racket_elevation_rad": float(pose[11]),
-            "impact_miss_m": hard, "impact_velocity_miss_m_s": velocity}
+            "impact_miss_m": hard, "impact_velocity_miss_m_s": velocity, "pose": pose.tolist()}
     return _values(pose), rates, shape, racket_axes, info
