@@ -60,6 +60,7 @@ _OPTIONS = {
     "options.racket": Spec("bool"),
     "options.ball": Spec("bool"),
     "options.gravity": Spec("bool"),
+    "options.grip_initial_forces": Spec("bool"),
 }
 SPECS = {**_CHAIN, **_GRIP, **_WOBBLING, "instrument.accelerometer_from_pin_m": Spec("positive", "m", maximum=0.5),
          **_OPTIONS}

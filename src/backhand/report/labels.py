@@ -148,6 +148,8 @@ SUMMARY_LABELS: dict[str, tuple[str, str]] = {
     "ball_velocity_out_m_s": ("outbound ball velocity (x, y, z)", "m/s"),
     "peak_grip_hypothenar_n": ("peak hypothenar grip force", "N"),
     "peak_grip_thenar_n": ("peak thenar grip force", "N"),
+    "mean_grip_hypothenar_n": ("time-averaged hypothenar grip force", "N"),
+    "mean_grip_thenar_n": ("time-averaged thenar grip force", "N"),
     "peak_ball_force_n": ("peak ball-string force", "N"),
     "inbound_normal_speed_m_s": ("inbound ball speed normal to the strings", "m/s"),
     "peak_handle_twist_moment_nm": ("peak moment of the racket on the hand about the handle", "N m"),
@@ -158,12 +160,16 @@ SUMMARY_LABELS: dict[str, tuple[str, str]] = {
     **{f"no_ball_{key}": (f"{name}, same swing without the ball", unit) for key, (name, unit) in (
         ("mijf_n", ("MIJF", "N")), ("mfet_nm", ("MFET", "N m")), ("mpst_nm", ("MPST", "N m")),
         ("peak_grip_hypothenar_n", ("peak hypothenar grip force", "N")),
-        ("peak_grip_thenar_n", ("peak thenar grip force", "N")))},
+        ("peak_grip_thenar_n", ("peak thenar grip force", "N")),
+        ("mean_grip_hypothenar_n", ("time-averaged hypothenar grip force", "N")),
+        ("mean_grip_thenar_n", ("time-averaged thenar grip force", "N")))},
     **{f"impact_increment_{key}": (f"{name}: with the ball minus without", unit) for key, (name, unit) in (
         ("mijf_n", ("MIJF", "N")), ("mfet_nm", ("MFET", "N m")), ("mpst_nm", ("MPST", "N m")),
         ("magnitude_mfet_nm", ("|MFET|", "N m")), ("magnitude_mpst_nm", ("|MPST|", "N m")),
         ("peak_grip_hypothenar_n", ("peak hypothenar grip force", "N")),
-        ("peak_grip_thenar_n", ("peak thenar grip force", "N")))},
+        ("peak_grip_thenar_n", ("peak thenar grip force", "N")),
+        ("mean_grip_hypothenar_n", ("time-averaged hypothenar grip force", "N")),
+        ("mean_grip_thenar_n", ("time-averaged thenar grip force", "N")))},
 }
 
 

@@ -315,7 +315,10 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     problem = Problem(m, m.parameter_vector(values), y0, plan, setup.end_s, phases=phases,
                       settings=Settings(rtol=setup.rtol, atol=setup.atol, sample_dt=setup.sample_s, sample_origin=0.0,
                                         h_max=2e-4))
-    problem = problem.with_parameters(solve_initial_grip_forces(problem))
+    # Without them (Table 6.13's "no additional force term", 6.4.8) the handle's acceleration at
+    # impact is only what the springs' preloads give it, not the hand's.
+    if setup.options["options.grip_initial_forces"]:
+        problem = problem.with_parameters(solve_initial_grip_forces(problem))
     return RacketProblem(problem, event, abs(approach))
 
 
@@ -508,6 +511,8 @@ IMPACT_MEASURES = {  # summary key -> (no-ball series column, how its peak is ta
     "mpst_nm": ("elbow_torque_supination_nm", "signed"),
     "peak_grip_hypothenar_n": ("grip_hypothenar_force_n", "max"),
     "peak_grip_thenar_n": ("grip_thenar_force_n", "max"),
+    "mean_grip_hypothenar_n": ("grip_hypothenar_force_n", "mean"),
+    "mean_grip_thenar_n": ("grip_thenar_force_n", "mean"),
 }
 
 
@@ -519,12 +524,22 @@ def impact_separation(summary: dict[str, Any], no_ball: pd.DataFrame) -> dict[st
     out = {}
     for key, (column, kind) in IMPACT_MEASURES.items():
         values = no_ball[column].to_numpy()
-        peak = float(values.max()) if kind == "max" else _signed_peak(values)
+        peak = {"max": lambda v: float(v.max()), "signed": _signed_peak,
+                "mean": lambda v: time_average(no_ball["time_s"].to_numpy(), v)}[kind](values)
         out[f"no_ball_{key}"] = peak
         out[f"impact_increment_{key}"] = summary[key] - peak
         if kind == "signed":
             out[f"impact_increment_magnitude_{key}"] = abs(summary[key]) - abs(peak)
     return out
+
+
+def time_average(time_s: np.ndarray, values: np.ndarray) -> float:
+    """Mean over the run's window (trapezoids), as Table 6.13's "average" over 0-50 ms."""
+    time_s, values = np.asarray(time_s, dtype=float), np.asarray(values, dtype=float)
+    if len(time_s) < 2:
+        return float(values.mean())
+    area = float(np.sum(0.5 * (values[1:] + values[:-1]) * np.diff(time_s)))
+    return area / float(time_s[-1] - time_s[0])
 
 
 def _signed_peak(values: np.ndarray) -> float:
@@ -571,6 +586,8 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
             "ball_velocity_out_m_s": v.tolist() if v is not None else None,
             "peak_grip_hypothenar_n": float(series["grip_hypothenar_force_n"].max()),
             "peak_grip_thenar_n": float(series["grip_thenar_force_n"].max()),
+            "mean_grip_hypothenar_n": time_average(series["time_s"], series["grip_hypothenar_force_n"]),
+            "mean_grip_thenar_n": time_average(series["time_s"], series["grip_thenar_force_n"]),
             "peak_ball_force_n": float(series[f"ball_force_{setup.point[0]}_{setup.point[1]}_n"].max()),
             "inbound_normal_speed_m_s": racket_out["inbound_normal_speed_m_s"],
             "peak_handle_twist_moment_nm": _peak_twist(setup, series),
@@ -578,7 +595,8 @@ def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dic
     else:
         warnings.append("options.racket = false: no racket, so no contact time, ball speed or grip forces")
         summary.update({"contact_time_ms": None, "ball_speed_out_m_s": None,
-                        "peak_grip_hypothenar_n": 0.0, "peak_grip_thenar_n": 0.0})
+                        "peak_grip_hypothenar_n": 0.0, "peak_grip_thenar_n": 0.0,
+                        "mean_grip_hypothenar_n": 0.0, "mean_grip_thenar_n": 0.0})
     summary["warnings"] = warnings
     return summary
 
