@@ -9,6 +9,7 @@ import pytest
 
 from backhand.cli import main
 from backhand.report.tables import BEGIN, END, compact_ranges, with_generated
+from backhand.simulation import ensemble
 from backhand.simulation.trial import simulate_trial
 from backhand.studies import chapter6
 
@@ -55,16 +56,49 @@ def test_strength_columns_rank_a_movement_without_strength_worst():
                        "worst_strength_time_ms": 2.0, "movements_over_limit": 2}
 
 
-def test_ensemble_percentiles_are_ordered_and_the_thesis_flag_agrees():
-    row, = chapter6.trials_table(trials=[36], ensemble=3, seed=1)
-    thesis = dict(zip(chapter6.MEASURES, chapter6.THESIS_TRIALS[36]["loads"], strict=True))
-    for measure in chapter6.MEASURES:
-        p5, p50, p95 = (row[chapter6.ensemble_key(measure, p)] for p in (5, 50, 95))
-        assert p5 <= p50 <= p95
-        assert p5 >= 0  # MIJF is a magnitude; the signed three are compared as magnitudes
-        assert row[chapter6.inside_key(measure)] == (p5 <= abs(thesis[measure]) <= p95)
-    # the members' spread is real: the reconstruction's uncertain inputs move MIJF
-    assert row["mijf_p95_n"] > row["mijf_p5_n"]
+TENSIONS = (700.0, 850.0, 1000.0)  # N: what varies between the stand-in members
+
+
+@pytest.fixture
+def stand_in_ensemble(monkeypatch):
+    """run_ensemble with real runs, but members that differ by string tension instead of by a
+    reconstructed motion (a constrained reconstruction costs some 20 s a member; the members
+    themselves are tested in tests/simulation/test_ensemble.py). Returns its calls."""
+    calls = []
+
+    def run(trial, n, seed=0, progress=False, **prepare_kwargs):
+        runs = [simulate_trial(trial, overrides={"racket.stringbed.initial_tension_n": t}, **prepare_kwargs).summary
+                for t in TENSIONS[:n]]
+        calls.append({"trial": trial.number, "n": n, "seed": seed, **prepare_kwargs, "runs": runs})
+        out = {}
+        for key, measure in ensemble.MEASURES.items():
+            out[key] = ensemble.percentiles([r[measure] for r in runs])
+            if measure != "mijf_n":
+                out[key.replace("_range_", "_magnitude_range_")] = ensemble.percentiles([abs(r[measure]) for r in runs])
+        return out
+
+    monkeypatch.setattr(ensemble, "run_ensemble", run)
+    return calls
+
+
+def test_ensemble_columns_are_the_members_percentiles_and_the_flag_agrees(stand_in_ensemble):
+    trials = chapter6.trials_table(trials=[36], ensemble=3, seed=4)
+    points = chapter6.points_table(ensemble=3, seed=4)
+    # every impact point's ensemble is of trial 36 struck there, with the same seed
+    assert [(c["trial"], c.get("point"), c["seed"]) for c in stand_in_ensemble] == \
+        [(36, None, 4)] + [(36, p, 4) for p in chapter6.THESIS_POINTS]
+    for row, call in zip(trials + points, stand_in_ensemble, strict=True):
+        thesis = dict(zip(chapter6.MEASURES, chapter6.THESIS_TRIALS[36]["loads"] if "trial" in row
+                          else chapter6.THESIS_POINTS[row["point"]][1], strict=True))
+        for measure in chapter6.MEASURES:
+            p5, p50, p95 = (row[chapter6.ensemble_key(measure, p)] for p in (5, 50, 95))
+            assert p5 <= p50 <= p95
+            # the signed peaks as magnitudes (their signs are conventions), MIJF as it is
+            sizes = [abs(r[measure]) for r in call["runs"]]
+            assert [p5, p50, p95] == pytest.approx(ensemble.percentiles(sizes), abs=0.005)
+            assert row[chapter6.inside_key(measure)] == (p5 <= abs(thesis[measure]) <= p95)
+        # string tension moves the elbow force: the members really differ
+        assert row["mijf_p95_n"] > row["mijf_p5_n"]
 
 
 def test_compact_ranges_fold_each_triple_into_one_cell():
