@@ -66,7 +66,7 @@ def stand_in_ensemble(monkeypatch):
     themselves are tested in tests/simulation/test_ensemble.py). Returns its calls."""
     calls = []
 
-    def run(trial, n, seed=0, progress=False, **prepare_kwargs):
+    def run(trial, n, seed=0, progress=False, built=None, **prepare_kwargs):
         runs = [simulate_trial(trial, overrides={"racket.stringbed.initial_tension_n": t}, **prepare_kwargs).summary
                 for t in TENSIONS[:n]]
         calls.append({"trial": trial.number, "n": n, "seed": seed, **prepare_kwargs, "runs": runs})
@@ -78,6 +78,8 @@ def stand_in_ensemble(monkeypatch):
         return out
 
     monkeypatch.setattr(ensemble, "run_ensemble", run)
+    monkeypatch.setattr(ensemble, "members", lambda trial, n, seed=0, progress=False: [None] * n)
+    monkeypatch.setattr(chapter6, "_MEMBERS", {})
     return calls
 
 

@@ -107,18 +107,25 @@ ENSEMBLE_NOTE = ("p5, p50, p95 over the ensemble's members; MFET, MPST and MWMF 
                  "thesis_in_range_*: the thesis's value (its magnitude for MFET, MPST, MWMF) lies in [p5, p95]")
 
 
+_MEMBERS: dict[tuple[int, int, int], list] = {}  # (trial, size, seed) -> ensemble members, for this process
+
+
 def ensemble_columns(trial: int, point: str | None, thesis: Iterable[float], members: int, seed: int) -> dict:
     """Each loading measure's [p5, p50, p95] over ``members`` plausible reconstructions of the
     trial's motion (struck at ``point``), and whether the thesis's value lies in [p5, p95]."""
     from backhand.motion.trials import load_trial
     from backhand.simulation.ensemble import MEASURES as RANGES
+    from backhand.simulation.ensemble import members as ensemble_members
     from backhand.simulation.ensemble import run_ensemble
 
     loaded = load_trial(trial)
     if not loaded.reconstructed:
         raise InputError("--ensemble", f"trial {trial}'s motion is measured, not reconstructed",
                          "run the study without --ensemble")
-    ranges = run_ensemble(loaded, members, seed, point=point)
+    key = (trial, members, seed)
+    if key not in _MEMBERS:  # the impact-point rows strike trial 36's one ensemble at other points
+        _MEMBERS[key] = ensemble_members(loaded, members, seed, progress=True)
+    ranges = run_ensemble(loaded, members, seed, built=_MEMBERS[key], point=point)
     range_key = {measure: key for key, measure in RANGES.items()}
     out = {}
     for measure, value in zip(MEASURES, thesis, strict=True):
