@@ -14,10 +14,14 @@ from backhand.motion.reconstruct import BUILDER_VERSION, Priors, reconstruct
 from backhand.motion.trials import TRIAL_NUMBERS, load_trial, trial_targets
 
 
-def write_trial_motion(trial, folder: str | Path | None = None, priors: Priors | None = None) -> Path:
-    """Rebuild one bundled trial's motion CSV from its trial file; returns the path written."""
+def write_trial_motion(trial, folder: str | Path | None = None, priors: Priors | None = None,
+                       report: dict | None = None) -> Path:
+    """Rebuild one bundled trial's motion CSV from its trial file; returns the path written.
+    ``report``, if given, receives the reconstruction's account of the statements (its ``info``)."""
     targets = trial_targets(trial)
     rec = reconstruct(targets, priors)
+    if report is not None:
+        report.update(rec.info | {"impact_values": rec.impact_values.tolist()})
     folder = Path(folder) if folder else Path(__file__).resolve().parents[1] / "parameters" / "presets" / "trials"
     path = folder / f"trial-{trial.number:02d}-motion.csv"
     metadata = {
@@ -35,12 +39,17 @@ def write_trial_motion(trial, folder: str | Path | None = None, priors: Priors |
     return path
 
 
-def _write_number(number: int, folder) -> Path:
-    return write_trial_motion(load_trial(number, with_motion=False), folder)
+def _write_number(number: int, folder) -> tuple[Path, dict, dict]:
+    trial = load_trial(number, with_motion=False)
+    constrained: dict = {}
+    path = write_trial_motion(trial, folder, report=constrained)
+    prior_only = reconstruct(trial_targets(trial), method="priors")
+    return path, prior_only.info | {"impact_values": prior_only.impact_values.tolist()}, constrained
 
 
-def write_all(folder: str | Path | None = None) -> list[Path]:
-    """Rebuild every bundled trial's motion CSV."""
+def rebuild(folder: str | Path | None = None) -> list[tuple[Path, dict, dict]]:
+    """Rebuild every bundled trial's motion CSV; per trial the path and the prior-only and
+    constrained reconstructions' accounts of the statements."""
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -50,6 +59,38 @@ def write_all(folder: str | Path | None = None) -> list[Path]:
         return list(pool.map(_write_number, TRIAL_NUMBERS, [folder] * len(TRIAL_NUMBERS)))
 
 
+def write_all(folder: str | Path | None = None) -> list[Path]:
+    """Rebuild every bundled trial's motion CSV."""
+    return [path for path, _, _ in rebuild(folder)]
+
+
+def statements_table(rows: list[tuple[Path, dict, dict]]) -> str:
+    """Markdown: per trial, the statements' measures of the prior-only -> constrained motions."""
+    from backhand.motion.columns import INDEX
+
+    def cell(prior: dict, constrained: dict, key: str, digits: int = 1) -> str:
+        a, b = prior["constraint_measures"][key], constrained["constraint_measures"][key]
+        return f"{a:.{digits}f} -> {b:.{digits}f}"
+
+    def angle(info: dict, name: str) -> float:
+        return info["impact_values"][INDEX[name]] * 180 / 3.141592653589793
+
+    lines = ["| trial | racket-forearm angle at 7 ms (deg) | swing strength ratio, max | same, 10 ms before impact "
+             "| wrist flexion after 20 ms (deg) | elbow flexion at impact (deg) | wrist ulnar deviation at impact (deg) |",
+             "|---|---|---|---|---|---|---|"]
+    for number, (_, prior, constrained) in zip(TRIAL_NUMBERS, rows, strict=True):
+        lines.append(
+            f"| {number} | {cell(prior, constrained, 'racket_forearm_angle_deg')} "
+            f"| {cell(prior, constrained, 'swing_strength_ratio_max', 2)} "
+            f"| {cell(prior, constrained, 'swing_strength_ratio_before_impact_max', 2)} "
+            f"| {cell(prior, constrained, 'wrist_flexion_after_impact_deg')} "
+            f"| {angle(prior, 'elbow_flexion'):.1f} -> {angle(constrained, 'elbow_flexion'):.1f} "
+            f"| {angle(prior, 'wrist_ulnar_deviation'):.1f} -> {angle(constrained, 'wrist_ulnar_deviation'):.1f} |")
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":  # python -m backhand.motion.trial_builder: rebuild the bundled motion files
-    for written in write_all():
+    built = rebuild()
+    for written, _, _ in built:
         print(written)
+    print(statements_table(built))
