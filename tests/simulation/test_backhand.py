@@ -11,6 +11,10 @@ from backhand.motion.trials import load_trial
 from backhand.simulation import trial as sim
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
+# Trial 36 carries the listing's racket speeds in the hand (U17..U22); tests of what the impact
+# alone does start the racket at rest in the hand, so that the grip's arrest of that initial
+# slip (the same for every variant) does not mask the effect compared.
+AT_REST = {"racket_in_hand.handle_velocity_m_s": [0.0, 0.0, 0.0], "racket_in_hand.angle_rates_rad_s": [0.0, 0.0, 0.0]}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +39,7 @@ def _still_trial(tmp_path, trial):
 
 def test_motionless_arm_without_ball_or_gravity_leaves_the_racket_at_rest(tmp_path, trial36):
     result = sim.simulate_trial(_still_trial(tmp_path, trial36), end_ms=20.0,
-                                overrides={"options.ball": False, "options.gravity": False})
+                                overrides={"options.ball": False, "options.gravity": False, **AT_REST})
     series = result.series
     for column in ("handle_point_1_m", "handle_point_2_m", "handle_point_3_m", "frame_bend_out_of_plane_rad"):
         assert np.ptp(series[column]) < 1e-9, column
@@ -103,15 +107,15 @@ def test_ball_and_loads_are_physically_sensible(baseline):
     assert s["reconstructed"] is True
 
 
-def test_off_centre_impacts_twist_the_racket_and_load_the_elbow_more(trial36, baseline):
+def test_off_centre_impacts_twist_the_racket_and_load_the_elbow_more(trial36):
     """A hit beside the long axis twists the racket in the hand (either side); hits off the
     centre raise the resultant elbow force (thesis Table 6.9)."""
-    centre = baseline.summary
+    centre = sim.simulate_trial(trial36, overrides=AT_REST).summary
     for point in ((0, -1), (0, 1)):
-        side = sim.simulate_trial(trial36, point=point).summary
+        side = sim.simulate_trial(trial36, point=point, overrides=AT_REST).summary
         assert side["peak_handle_twist_moment_nm"] > 3 * centre["peak_handle_twist_moment_nm"]
         assert side["mijf_n"] > centre["mijf_n"]
-    tip = sim.simulate_trial(trial36, point=(1, 0)).summary
+    tip = sim.simulate_trial(trial36, point=(1, 0), overrides=AT_REST).summary
     assert tip["mijf_n"] > centre["mijf_n"]
 
 
@@ -127,8 +131,9 @@ def test_higher_string_tension_shortens_contact(trial36):
     assert high.summary["peak_ball_force_n"] > low.summary["peak_ball_force_n"]
 
 
-def test_stiffer_frame_loses_less_energy_to_vibration(trial36, baseline):
-    stiff = sim.simulate_trial(trial36, overrides={"racket.frame.out_of_plane_stiffness_nm_rad": 2150.0})
+def test_stiffer_frame_loses_less_energy_to_vibration(trial36):
+    baseline = sim.simulate_trial(trial36, overrides=AT_REST)
+    stiff = sim.simulate_trial(trial36, overrides={"racket.frame.out_of_plane_stiffness_nm_rad": 2150.0, **AT_REST})
     assert stiff.summary["ball_speed_out_m_s"] > baseline.summary["ball_speed_out_m_s"]
     assert np.abs(stiff.series["frame_bend_out_of_plane_rad"]).max() < np.abs(
         baseline.series["frame_bend_out_of_plane_rad"]).max()

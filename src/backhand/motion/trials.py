@@ -33,6 +33,16 @@ TRIAL_NUMBERS = (1, 8, 24, 31, 36, 56)
 IMPACT_POINTS = tuple(f"{r},{c}" for r in (-1, 0, 1) for c in (-1, 0, 1))
 
 _S = presets.Spec
+# Bounds far beyond the listing's 3.5 m/s and 3.1 rad/s: a racket slipping or turning faster than this
+# in a closed hand is a slip of units.
+IN_HAND_SPEEDS = {
+    "racket_in_hand.handle_velocity_m_s": _S("vector", "m/s", length=3, minimum=-10.0, maximum=10.0,
+                                             description="U17..U19: rates of the handle point's measure numbers "
+                                                         "from the hand point P9 in handle axes E"),
+    "racket_in_hand.angle_rates_rad_s": _S("vector", "rad/s", length=3, minimum=-50.0, maximum=50.0,
+                                           description="U20..U22: rates of the handle's body-321 angles in the "
+                                                       "hand"),
+}
 SCHEMA = presets.Schema(
     "trials",
     {
@@ -65,7 +75,10 @@ SCHEMA = presets.Schema(
         "reconstruction.wrist_flexion_after_impact_deg": _S("real", "deg"),
     },
     # A user's trial file names its motion CSV (relative to the TOML); a bundled one has its own beside it.
-    optional={"motion.file": None},
+    # The racket's speeds relative to the hand at impact (the listing's U17..U22, 3.5, 4.5.3) may be
+    # left out: the racket then starts at rest in the hand.
+    optional={"motion.file": None, **{path: [0.0, 0.0, 0.0] for path in IN_HAND_SPEEDS}},
+    optional_specs=IN_HAND_SPEEDS,
 )
 
 
@@ -107,6 +120,8 @@ class Trial:
     contact_time_ms: float
     grip: GripParameters
     racket_in_hand_orientation_rad: np.ndarray
+    racket_in_hand_handle_velocity_m_s: np.ndarray  # U17..U19, m/s (backhand.motion.racket_in_hand)
+    racket_in_hand_angle_rates_rad_s: np.ndarray  # U20..U22, rad/s
     face_tilt_deg: float
     face_yaw_deg: float
     wrist_flexion_after_impact_deg: float
@@ -194,6 +209,8 @@ def _trial(p: presets.Preset, motion_path: Path, with_motion: bool) -> Trial:
         ball_outbound_velocity_m_s=vec("performance.ball_outbound_velocity_m_s"),
         contact_time_ms=v["performance.contact_time_ms"], grip=grip,
         racket_in_hand_orientation_rad=vec("racket_in_hand.orientation_rad"),
+        racket_in_hand_handle_velocity_m_s=vec("racket_in_hand.handle_velocity_m_s"),
+        racket_in_hand_angle_rates_rad_s=vec("racket_in_hand.angle_rates_rad_s"),
         face_tilt_deg=v["reconstruction.face_tilt_deg"], face_yaw_deg=v["reconstruction.face_yaw_deg"],
         wrist_flexion_after_impact_deg=v["reconstruction.wrist_flexion_after_impact_deg"],
         motion_path=motion_path, sources=dict(p.sources), preset=p,

@@ -36,7 +36,8 @@ from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_
 from backhand.motion.columns import INDEX
 from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.motion.loads import joint_loads
-from backhand.motion.trials import Trial, load_trial
+from backhand.motion.racket_in_hand import relative_point_velocity
+from backhand.motion.trials import IN_HAND_SPEEDS, Trial, load_trial
 from backhand.parameters.backhand import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
 from backhand.parameters.ball import BALL_SCHEMA, contact_coefficients, friction_parameters, load_ball
 from backhand.parameters.parameter_set import Parameter, ParameterSet
@@ -60,6 +61,10 @@ TRIAL_GRIP_PATHS = {"hypothenar_stiffness_n_m": "grip.hypothenar_stiffness_n_m",
                     "handle_torsion_stiffness_nm_rad": "grip.torsion_stiffness_nm_rad",
                     "handle_torsion_damping_nms_rad2": "grip.torsion_damping_nms_rad",
                     "hypothenar_preload_n": "grip.hypothenar_preload_n", "thenar_preload_n": "grip.thenar_preload_n"}
+# The trial's racket speeds in the hand at impact (listing U17..U22) -> Trial fields; the parameter
+# paths are the trial file's own.
+TRIAL_IN_HAND_FIELDS = {"racket_in_hand.handle_velocity_m_s": "racket_in_hand_handle_velocity_m_s",
+                        "racket_in_hand.angle_rates_rad_s": "racket_in_hand_angle_rates_rad_s"}
 
 
 @dataclass
@@ -132,7 +137,10 @@ def trial_parameters(trial: Trial, racket, ball) -> ParameterSet:
     grip = ParameterSet(Parameter(path, float(getattr(trial.grip, field_name)), SPECS[path],
                                   trial.sources.get(f"grip.{field_name}", ""))
                         for field_name, path in TRIAL_GRIP_PATHS.items())
-    return (defaults().merged(grip).merged(ParameterSet.from_preset("racket.", racket, RACKET_SCHEMA))
+    in_hand = ParameterSet(Parameter(path, [float(x) for x in getattr(trial, field_name)], IN_HAND_SPEEDS[path],
+                                     trial.sources.get(path, ""))
+                           for path, field_name in TRIAL_IN_HAND_FIELDS.items())
+    return (defaults().merged(grip).merged(in_hand).merged(ParameterSet.from_preset("racket.", racket, RACKET_SCHEMA))
             .merged(ParameterSet.from_preset("ball.", ball, BALL_SCHEMA)))
 
 
@@ -226,6 +234,30 @@ def racket_initial_pose(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
     return handle, node
 
 
+def handle_from_hand_point(setup: Setup) -> np.ndarray:
+    """The handle point PRDO from the listing's hand point P9 (the first hypothenar spring end,
+    +radius along GRIP1 from the eminence centre) at impact, in handle axes E = GRIP: the
+    listing's Q17..Q19 (-0.025, 0, 0.03 with its geometry)."""
+    g = setup.grip
+    return np.array([-g["radius_m"], 0.0, g["half_eminence_spacing_m"]])
+
+
+def racket_initial_speeds(setup: Setup) -> dict[str, float]:
+    """The handle's generalised speeds at impact from the trial's in-hand speeds (listing U17..U22).
+
+    The model's handle coordinates are the hand-axis components of PRDO from the hand's mass
+    centre, and E's body-321 angles in the hand in the listing's order (handle_angle_3/2/1 =
+    Q20/Q21/Q22). The angle speeds are therefore the listing's U20..U22 as they are; the position
+    speeds are PRDO's velocity relative to the hand in hand axes, R U + w x R Q (the listing's
+    measure numbers Q17..Q19 turn with E: backhand.motion.racket_in_hand)."""
+    u = np.asarray(setup.parameters["racket_in_hand.handle_velocity_m_s"], dtype=float)
+    rates = np.asarray(setup.parameters["racket_in_hand.angle_rates_rad_s"], dtype=float)
+    v = relative_point_velocity(setup.trial.racket_in_hand_orientation_rad, u, rates, np.zeros(3),
+                                handle_from_hand_point_m=handle_from_hand_point(setup))
+    return {"racket.handle_x": v[0], "racket.handle_y": v[1], "racket.handle_z": v[2],
+            "racket.handle_angle_3": rates[0], "racket.handle_angle_2": rates[1], "racket.handle_angle_1": rates[2]}
+
+
 def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> dict[str, float]:
     k, c = contact_coefficients(setup.ball, normal_speed)
     values = racket_parameters(setup.racket)
@@ -305,7 +337,9 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     q0 = {"racket.handle_x": handle[0], "racket.handle_y": handle[1], "racket.handle_z": handle[2],
           "racket.handle_angle_3": angles[0], "racket.handle_angle_2": angles[1],
           "racket.handle_angle_1": angles[2], "ball.x": node[0], "ball.y": node[1], "ball.z": node[2]}
-    y0 = m.state(q0, {"ball.x": ball_velocity[0], "ball.y": ball_velocity[1], "ball.z": ball_velocity[2]})
+    u0 = {"ball.x": ball_velocity[0], "ball.y": ball_velocity[1], "ball.z": ball_velocity[2],
+          **racket_initial_speeds(setup)}
+    y0 = m.state(q0, u0)
     with_ball = setup.options["options.ball"]
     if not with_ball:
         values["ball.in_contact"] = 0.0
