@@ -9,7 +9,12 @@ import pytest
 
 from backhand.errors import InputError
 from backhand.motion import rotations
-from backhand.motion.racket_in_hand import LISTING_HANDLE_FROM_HAND_POINT_M, angular_velocity, relative_point_velocity
+from backhand.motion.racket_in_hand import (
+    LISTING_HANDLE_FROM_HAND_POINT_M,
+    angular_velocity,
+    listing_speeds,
+    relative_point_velocity,
+)
 from backhand.motion.trials import load_trial, load_trial_file
 
 ORIENTATION = np.array([-2.29, -0.31, -0.6])
@@ -43,6 +48,13 @@ def test_the_turning_measure_numbers_add_a_velocity_beyond_r_u():
     assert np.linalg.norm(turning) == pytest.approx(np.linalg.norm(np.cross(w, r @ lever)), rel=1e-12)
     assert np.linalg.norm(turning) > 0.05  # m/s: not negligible beside U for the listing's rates
     assert abs(turning @ w) < 1e-12 * np.linalg.norm(w)  # a turning lever moves across the axis only
+
+
+def test_listing_speeds_invert_the_conversion():
+    lever = np.array([-0.02, 0.01, 0.035])
+    v = relative_point_velocity(ORIENTATION, U, RATES, np.zeros(3), handle_from_hand_point_m=lever)
+    u, rates = listing_speeds(ORIENTATION, v, angular_velocity(ORIENTATION, RATES), handle_from_hand_point_m=lever)
+    assert np.allclose(u, U, atol=1e-12) and np.allclose(rates, RATES, atol=1e-12)
 
 
 def test_at_rest_nothing_moves():

@@ -35,14 +35,19 @@ def _vector(value, name: str) -> np.ndarray:
     return v
 
 
+def _rate_axes(orientation_rad) -> np.ndarray:
+    """Columns: the hand-axis directions the three body-321 rates turn about (D3, the
+    intermediate 2, E1)."""
+    q = _vector(orientation_rad, "orientation_rad")
+    r1 = rotations.rot_z(q[0])
+    r2 = r1 @ rotations.rot_y(q[1])
+    return np.stack([np.array([0.0, 0.0, 1.0]), r1[:, 1], r2[:, 0]], axis=1)
+
+
 def angular_velocity(orientation_rad, angle_rates_rad_s) -> np.ndarray:
     """The handle's angular velocity relative to the hand, in hand axes, from its body-321 angles
     (q3 about D3, q2 about the new 2, q1 about E1; the listing's Q20..Q22) and their rates."""
-    q = _vector(orientation_rad, "orientation_rad")
-    qd = _vector(angle_rates_rad_s, "angle_rates_rad_s")
-    r1 = rotations.rot_z(q[0])
-    r2 = r1 @ rotations.rot_y(q[1])
-    return qd[0] * np.array([0.0, 0.0, 1.0]) + qd[1] * r1[:, 1] + qd[2] * r2[:, 0]
+    return _rate_axes(orientation_rad) @ _vector(angle_rates_rad_s, "angle_rates_rad_s")
 
 
 def relative_point_velocity(orientation_rad, handle_velocity_m_s, angle_rates_rad_s, point_from_handle_m, *,
@@ -60,3 +65,16 @@ def relative_point_velocity(orientation_rad, handle_velocity_m_s, angle_rates_ra
     lever = _vector(handle_from_hand_point_m, "handle_from_hand_point_m") + _vector(point_from_handle_m,
                                                                                      "point_from_handle_m")
     return r @ u + np.cross(angular_velocity(orientation_rad, angle_rates_rad_s), r @ lever)
+
+
+def listing_speeds(orientation_rad, handle_point_velocity_m_s, angular_velocity_rad_s, *,
+                   handle_from_hand_point_m=LISTING_HANDLE_FROM_HAND_POINT_M) -> tuple[np.ndarray, np.ndarray]:
+    """The inverse of :func:`relative_point_velocity` at PRDO: from the handle point's velocity and
+    the handle's angular velocity relative to the hand (both in hand axes, as a capture measures
+    them), the listing's (U17..U19, U20..U22). Singular where the middle angle is +/-90 deg."""
+    r = rotations.matrix(*_vector(orientation_rad, "orientation_rad"))
+    w = _vector(angular_velocity_rad_s, "angular_velocity_rad_s")
+    rates = np.linalg.solve(_rate_axes(orientation_rad), w)
+    u = r.T @ (_vector(handle_point_velocity_m_s, "handle_point_velocity_m_s") - np.cross(
+        w, r @ _vector(handle_from_hand_point_m, "handle_from_hand_point_m")))
+    return u, rates

@@ -166,6 +166,11 @@ def write_trial_file(capture: Capture, path, template=None, number: int = 99) ->
         measured["impact.ball_position_m"] = [round(x, 6) for x in r["ball_position_m"]]
     for k, v in measured.items():
         values[k], sources[k] = v, f"measured: {capture.source} (backhand motion from-c3d)"
+    # The template's in-hand speeds (trial 36's are the listing's U17..U22) belong to its own racket;
+    # the markers' are not estimated here, so this racket starts at rest in the hand.
+    for k in ("racket_in_hand.handle_velocity_m_s", "racket_in_hand.angle_rates_rad_s"):
+        values[k] = [0.0, 0.0, 0.0]
+        sources[k] = "not estimated from the markers: the racket starts at rest in the hand (assumed)"
     values["motion.file"] = csv_path.name  # read by simulate --trial-file, relative to this file
     sources["motion.file"] = "the joint angles written beside this file by backhand motion from-c3d"
     sections: dict[str, list[str]] = {}
