@@ -11,9 +11,9 @@ from backhand.cli import main
 from backhand.identification import grip
 from backhand.motion.trials import load_trial
 
-# Trial 36 with the racket at rest in the hand. With the listing's in-hand speeds (U17..U22) the
-# least-squares fit slides along the hypothenar/thenar stiffness ridge (their sum stays put) and
-# stops near 1.4 times the planted score; the twin here tests the procedure, not that ridge.
+# Trial 36 with the racket at rest in the hand, as the twin was written. With the listing's
+# in-hand speeds (U17..U22), on the earlier reconstructed motion, the least-squares fit slid along
+# the hypothenar/thenar stiffness ridge (their sum held) and stopped at 1.4 times the planted score.
 AT_REST_36 = dataclasses.replace(load_trial(36), racket_in_hand_handle_velocity_m_s=np.zeros(3),
                                  racket_in_hand_angle_rates_rad_s=np.zeros(3))
 
