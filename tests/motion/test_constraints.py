@@ -12,7 +12,8 @@ from backhand.motion.columns import INDEX, N_SIGNALS
 from backhand.motion.constraints import Constraints, evaluate, in_line_angle
 from backhand.motion.held_racket import held_racket_loads, rigid_racket
 from backhand.motion.loads import joint_loads
-from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, RACKET_GEOMETRY, _impact_point_offset, reconstruct
+from backhand.motion.reconstruct import (GRIP_ORIENTATION_RAD, RACKET_GEOMETRY, _impact_point_offset, in_hand_velocity,
+                                        reconstruct)
 from backhand.motion.rotations import matrix
 from backhand.motion.spline import JointAngleHistory
 from backhand.motion.strength_check import AXES, demand_ratios
@@ -72,7 +73,10 @@ def test_constrained_reconstruction_meets_the_impact_conditions(trial36):
     state = chain_state_from_motion(motion, np.array([0.0]), params)
     point = state.bodies["hand"].point(_impact_point_offset(targets, params))
     assert np.allclose(point.position[0], targets.ball_position_m, atol=1e-5)
-    assert np.allclose(point.velocity[0], targets.racket_velocity_m_s, atol=5e-3)  # through the spline
+    # the arm supplies the racket velocity less what the racket's own speed in the hand adds
+    carried = np.asarray(targets.racket_velocity_m_s) - state.bodies["hand"].rotation[0] @ in_hand_velocity(targets)
+    assert np.linalg.norm(in_hand_velocity(targets)) > 1.0  # trial 36 has the listing's in-hand speeds
+    assert np.allclose(point.velocity[0], carried, atol=5e-3)  # through the spline
 
 
 def test_constrained_reconstruction_keeps_the_statements_on_the_written_motion(trial36):

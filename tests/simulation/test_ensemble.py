@@ -7,7 +7,7 @@ import pytest
 
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, _impact_point_offset, racket_rotation
+from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, _impact_point_offset, in_hand_velocity, racket_rotation
 from backhand.motion.rotations import matrix
 from backhand.motion.trials import load_trial, trial_targets
 from backhand.simulation import ensemble
@@ -38,7 +38,8 @@ def test_every_member_meets_the_impact_constraints(trial36, members36):
         normal = (hand.rotation[0] @ matrix(*GRIP_ORIENTATION_RAD))[:, 1]
         expected = racket_rotation(0.0, m.targets.face_tilt_rad, m.targets.face_yaw_rad)[:, 1]
         assert np.allclose(normal, expected, atol=1e-6)
-        assert np.allclose(point.velocity[0], m.targets.racket_velocity_m_s, atol=2e-3)
+        carried = np.asarray(m.targets.racket_velocity_m_s) - hand.rotation[0] @ in_hand_velocity(m.targets)
+        assert np.allclose(point.velocity[0], carried, atol=2e-3)
         # the drawn conditions stay within the documented uncertainty (cut at CLIP_SD)
         drawn = np.asarray(m.targets.racket_velocity_m_s) - np.asarray(nominal.racket_velocity_m_s)
         assert np.all(np.abs(drawn) <= ensemble.CLIP_SD * velocity_sd + 1e-12)

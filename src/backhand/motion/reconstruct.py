@@ -44,6 +44,7 @@ from backhand.motion.columns import INDEX, N_SIGNALS
 from backhand.motion.constraints import Constraints, evaluate, in_line_angle
 from backhand.motion.held_racket import held_racket_loads, rigid_racket
 from backhand.motion.loads import joint_loads
+from backhand.motion.racket_in_hand import relative_point_velocity
 from backhand.motion.strength_check import AXES, demand_ratios
 from backhand.player.strength import load_strength
 
@@ -142,6 +143,9 @@ class ImpactTargets:
     groundstroke: str
     ball_position_m: tuple[float, float, float] = LISTING_BALL_POSITION_M
     wrist_flexion_after_impact_rad: float = 0.0
+    # The racket's speeds in the hand at impact (the listing's U17..U19, U20..U22; zero: at rest).
+    in_hand_handle_velocity_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    in_hand_angle_rates_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -174,13 +178,29 @@ def _thorax_rotation(opening, lean, bend) -> np.ndarray:
             @ rotations.axis_angle([1, 0, 0], -bend) @ side_on)
 
 
-def _impact_point_offset(targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
-    """The impact point in the hand's axes, from the wrist (racket rigid in the hand at impact)."""
+def _impact_point_in_grip(targets: ImpactTargets) -> np.ndarray:
+    """The impact point from the handle point, in the racket's axes."""
     geometry = RACKET_GEOMETRY[targets.racket]
     row, column = (int(v) for v in targets.impact_point.split(","))
-    in_grip = np.array([column * geometry.column_spacing_m, 0.0,
-                        geometry.handle_to_centre_m + row * geometry.row_spacing_m])
-    return params.com_offset("hand") + rotations.matrix(*GRIP_ORIENTATION_RAD) @ in_grip
+    return np.array([column * geometry.column_spacing_m, 0.0, geometry.handle_to_centre_m + row * geometry.row_spacing_m])
+
+
+def _impact_point_offset(targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
+    """The impact point in the hand's axes, from the wrist (racket rigid in the hand at impact)."""
+    return params.com_offset("hand") + rotations.matrix(*GRIP_ORIENTATION_RAD) @ _impact_point_in_grip(targets)
+
+
+def in_hand_velocity(targets: ImpactTargets) -> np.ndarray:
+    """The impact point's velocity relative to the hand at impact, in hand axes, from the trial's
+    in-hand speeds: the arm's own motion must supply the rest of the racket velocity."""
+    return relative_point_velocity(GRIP_ORIENTATION_RAD, targets.in_hand_handle_velocity_m_s,
+                                   targets.in_hand_angle_rates_rad_s, _impact_point_in_grip(targets))
+
+
+def _carried_velocity(targets: ImpactTargets, hand_rotation: np.ndarray) -> np.ndarray:
+    """The velocity the arm must give the impact point, in N: the trial's racket velocity less
+    what the racket's own speed in the hand adds."""
+    return np.asarray(targets.racket_velocity_m_s, dtype=float) - hand_rotation @ in_hand_velocity(targets)
 
 
 def _values(x: np.ndarray) -> np.ndarray:
@@ -280,7 +300,7 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
                         np.zeros((N_SIGNALS, N_SIGNALS)), params)
     jacobian = state.bodies["hand"].point(offset).velocity.T  # (3, 14)
     weight = sd**2
-    target = np.asarray(targets.racket_velocity_m_s, dtype=float)
+    target = _carried_velocity(targets, state.bodies["hand"].rotation[0])
     gain = weight[:, None] * jacobian.T @ np.linalg.inv(jacobian @ (weight[:, None] * jacobian.T))
     return mean + gain @ (target - jacobian @ mean)
 
@@ -414,6 +434,7 @@ def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, 
     impact = int(np.flatnonzero(grid == 0.0)[0])
     window = (grid >= constraints.capability_window_s[0] - 1e-12) & (grid <= constraints.capability_window_s[1] + 1e-12)
     target_velocity = np.asarray(targets.racket_velocity_m_s, dtype=float)
+    relative = in_hand_velocity(targets)
     ball = np.asarray(targets.ball_position_m, dtype=float)
     rate_mean, rate_sd = _rate_priors(targets, priors)
     peak_prior, width_prior = np.asarray(priors.profile_peak_s), np.asarray(priors.profile_width_s)
@@ -444,7 +465,7 @@ def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, 
             k = j * n_grid + impact
             racket_axes = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
             hard = np.concatenate([(hand.rotation[k] @ grip - racket_axes).ravel(), point.position[k] - ball])
-            velocity = point.velocity[k] - target_velocity
+            velocity = point.velocity[k] + hand.rotation[k] @ relative - target_velocity
             residual = np.concatenate([
                 HARD_WEIGHT * hard, VELOCITY_WEIGHT * velocity,
                 _pose_prior_residuals(pose, priors),
@@ -487,7 +508,8 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
     jacobian = state.bodies["hand"].point(offset).velocity.T  # (3, 14): the velocity is linear in the rates
     weight = sd**2
     gain = weight[:, None] * jacobian.T @ np.linalg.inv(jacobian @ (weight[:, None] * jacobian.T))
-    return pose, rates + gain @ (np.asarray(targets.racket_velocity_m_s, dtype=float) - jacobian @ rates)
+    target = _carried_velocity(targets, state.bodies["hand"].rotation[0])
+    return pose, rates + gain @ (target - jacobian @ rates)
 
 
 def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,

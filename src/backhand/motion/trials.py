@@ -236,4 +236,6 @@ def trial_targets(trial: Trial):
         face_tilt_rad=math.radians(trial.face_tilt_deg), face_yaw_rad=math.radians(trial.face_yaw_deg),
         groundstroke=trial.groundstroke, ball_position_m=tuple(trial.ball_position_m),
         wrist_flexion_after_impact_rad=math.radians(trial.wrist_flexion_after_impact_deg),
+        in_hand_handle_velocity_m_s=tuple(float(v) for v in trial.racket_in_hand_handle_velocity_m_s),
+        in_hand_angle_rates_rad_s=tuple(float(v) for v in trial.racket_in_hand_angle_rates_rad_s),
     )
