@@ -9,13 +9,20 @@ import pytest
 
 from backhand.cli import main
 from backhand.identification import grip
-from backhand.motion.trials import load_trial
+from backhand.motion.reconstruct import reconstruct
+from backhand.motion.spline import JointAngleHistory
+from backhand.motion.trials import load_trial, trial_targets
 
-# Trial 36 with the racket at rest in the hand, as the twin was written. With the listing's
-# in-hand speeds (U17..U22), on the earlier reconstructed motion, the least-squares fit slid along
-# the hypothenar/thenar stiffness ridge (their sum held) and stopped at 1.4 times the planted score.
-AT_REST_36 = dataclasses.replace(load_trial(36), racket_in_hand_handle_velocity_m_s=np.zeros(3),
-                                 racket_in_hand_angle_rates_rad_s=np.zeros(3))
+# Trial 36 with the racket at rest in the hand and the prior-only swing (chapter 2's shape), as the
+# twin was written: it tests the procedure, not the trial. With the listing's in-hand speeds the
+# least-squares fit slid along the hypothenar/thenar stiffness ridge (their sum held) and stopped at
+# 1.4 times the planted score; on the constrained motion, in 60 evaluations, at 1.55 times.
+_AT_REST = dataclasses.replace(load_trial(36), racket_in_hand_handle_velocity_m_s=np.zeros(3),
+                               racket_in_hand_angle_rates_rad_s=np.zeros(3))
+_PRIOR_ONLY = reconstruct(trial_targets(_AT_REST), method="priors")
+AT_REST_36 = _AT_REST.with_motion(
+    JointAngleHistory(_PRIOR_ONLY.time_s, _PRIOR_ONLY.values, noise_sd=0.0, source="prior-only, RECONSTRUCTED"),
+    "trial 36, prior-only RECONSTRUCTED motion")
 
 
 @pytest.fixture(scope="module")
