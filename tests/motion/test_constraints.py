@@ -12,8 +12,13 @@ from backhand.motion.columns import INDEX, N_SIGNALS
 from backhand.motion.constraints import Constraints, evaluate, in_line_angle
 from backhand.motion.held_racket import held_racket_loads, rigid_racket
 from backhand.motion.loads import joint_loads
-from backhand.motion.reconstruct import (GRIP_ORIENTATION_RAD, RACKET_GEOMETRY, _impact_point_offset, in_hand_velocity,
-                                        reconstruct)
+from backhand.motion.reconstruct import (
+    GRIP_ORIENTATION_RAD,
+    RACKET_GEOMETRY,
+    _impact_point_offset,
+    in_hand_velocity,
+    reconstruct,
+)
 from backhand.motion.rotations import matrix
 from backhand.motion.spline import JointAngleHistory
 from backhand.motion.strength_check import AXES, demand_ratios
@@ -97,7 +102,8 @@ def test_constrained_reconstruction_keeps_the_statements_on_the_written_motion(t
     _, rates, _ = motion.evaluate(before)
     assert rates[:, INDEX["wrist_flexion"]].max() <= slack * C.wrist_extending_tolerance_rad_s
     values, _, _ = motion.evaluate(np.array([0.0, C.wrist_flexes_after_s]))
-    assert values[1, INDEX["wrist_flexion"]] - values[0, INDEX["wrist_flexion"]] >= -slack * C.wrist_flexes_tolerance_rad
+    flexed = values[1, INDEX["wrist_flexion"]] - values[0, INDEX["wrist_flexion"]]
+    assert flexed >= -slack * C.wrist_flexes_tolerance_rad
     # 6.2.5: the swing's own torques within the subject's strength, by the Newton-Euler formulation.
     window = np.round(np.arange(-0.010, 0.0501, 0.002), 6)
     state = chain_state_from_motion(motion, window, params)

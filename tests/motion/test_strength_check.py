@@ -4,8 +4,8 @@ hand-built torques whose expected strength limits are computed from Tables 4.10-
 import numpy as np
 import pytest
 
-from backhand.player.strength import load_strength, max_voluntary_torque
 from backhand.motion.strength_check import AXES, strength_check
+from backhand.player.strength import load_strength, max_voluntary_torque
 
 STRENGTH = load_strength()
 TIME = np.linspace(0.0, 0.01, 5)

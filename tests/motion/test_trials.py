@@ -4,8 +4,8 @@ import pytest
 from backhand import InputError
 from backhand.motion import TRIAL_NUMBERS, load_trial
 from backhand.motion.chain import ChainParameters
-from backhand.motion.csvfile import read_csv
 from backhand.motion.columns import INDEX
+from backhand.motion.csvfile import read_csv
 from backhand.motion.reconstruct import _impact_point_offset, in_hand_velocity, reconstruct
 from backhand.motion.trial_builder import write_trial_motion
 from backhand.motion.trials import face_angles_from_table, trial_targets

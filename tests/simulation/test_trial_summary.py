@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from backhand.simulation import trial as sim
 from backhand.motion.strength_check import AXES
+from backhand.simulation import trial as sim
 
 
 @pytest.fixture(scope="module")

@@ -182,7 +182,8 @@ def _impact_point_in_grip(targets: ImpactTargets) -> np.ndarray:
     """The impact point from the handle point, in the racket's axes."""
     geometry = RACKET_GEOMETRY[targets.racket]
     row, column = (int(v) for v in targets.impact_point.split(","))
-    return np.array([column * geometry.column_spacing_m, 0.0, geometry.handle_to_centre_m + row * geometry.row_spacing_m])
+    return np.array([column * geometry.column_spacing_m, 0.0,
+                     geometry.handle_to_centre_m + row * geometry.row_spacing_m])
 
 
 def _impact_point_offset(targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
@@ -238,15 +239,15 @@ def _pose_prior_residuals(x: np.ndarray, priors: Priors) -> list[float]:
 HARD_WEIGHT = 1e4  # the impact conditions hold to about a micrometre / microradian
 
 
-def _impact_residuals(state, k: int, x: np.ndarray, targets: ImpactTargets, offset: np.ndarray) -> np.ndarray:
-    """Racket orientation and impact point at sample ``k`` of ``state`` against the trial's
-    (the full matrix difference: a skew-part error would also vanish for a half turn)."""
+def _impact_residuals(hand_rotation: np.ndarray, point_position: np.ndarray, pose: np.ndarray,
+                      targets: ImpactTargets) -> np.ndarray:
+    """Racket orientation and impact point (the hand's rotation and the point's position at one
+    sample) against the trial's (the full matrix difference: a skew-part error would also vanish
+    for a half turn)."""
     grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
-    hand = state.bodies["hand"]
-    racket = racket_rotation(x[11], targets.face_tilt_rad, targets.face_yaw_rad)
-    turn = (hand.rotation[k] @ grip - racket).ravel()
-    miss = hand.point(offset).position[k] - np.asarray(targets.ball_position_m, dtype=float)
-    return np.concatenate([turn, miss])
+    racket = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
+    turn = (hand_rotation @ grip - racket).ravel()
+    return np.concatenate([turn, point_position - np.asarray(targets.ball_position_m, dtype=float)])
 
 
 def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters):
@@ -255,8 +256,9 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
     zeros = np.zeros((1, N_SIGNALS))
 
     def residuals(x):
-        state = chain_state([0.0], _values(x)[None], zeros, zeros, params)
-        return np.concatenate([HARD_WEIGHT * _impact_residuals(state, 0, x, targets, offset),
+        hand = chain_state([0.0], _values(x)[None], zeros, zeros, params).bodies["hand"]
+        return np.concatenate([HARD_WEIGHT * _impact_residuals(hand.rotation[0], hand.point(offset).position[0], x,
+                                                               targets),
                                _pose_prior_residuals(x, priors)])
 
     result = least_squares(residuals, _START, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=5000)
@@ -435,7 +437,6 @@ def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, 
     window = (grid >= constraints.capability_window_s[0] - 1e-12) & (grid <= constraints.capability_window_s[1] + 1e-12)
     target_velocity = np.asarray(targets.racket_velocity_m_s, dtype=float)
     relative = in_hand_velocity(targets)
-    ball = np.asarray(targets.ball_position_m, dtype=float)
     rate_mean, rate_sd = _rate_priors(targets, priors)
     peak_prior, width_prior = np.asarray(priors.profile_peak_s), np.asarray(priors.profile_width_s)
     ramp = shape0.wrist_flexion_ramp_s
@@ -463,8 +464,7 @@ def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, 
                                    {c: t[win] for c, t in torques.items()}, strength)
             statements = evaluate(constraints, grid, v, w, in_line[rows], ratios, grid[window])
             k = j * n_grid + impact
-            racket_axes = racket_rotation(pose[11], targets.face_tilt_rad, targets.face_yaw_rad)
-            hard = np.concatenate([(hand.rotation[k] @ grip - racket_axes).ravel(), point.position[k] - ball])
+            hard = _impact_residuals(hand.rotation[k], point.position[k], pose, targets)
             velocity = point.velocity[k] + hand.rotation[k] @ relative - target_velocity
             residual = np.concatenate([
                 HARD_WEIGHT * hard, VELOCITY_WEIGHT * velocity,
@@ -497,7 +497,9 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
         candidates = np.vstack([pose, pose + np.diag(step)])
         state = chain_state(np.zeros(len(candidates)), np.array([_values(x) for x in candidates]), zeros, zeros,
                             params)
-        misses = [_impact_residuals(state, k, x, targets, offset) for k, x in enumerate(candidates)]
+        hand = state.bodies["hand"]
+        positions = hand.point(offset).position
+        misses = [_impact_residuals(hand.rotation[k], positions[k], x, targets) for k, x in enumerate(candidates)]
         jacobian = np.column_stack([(m - misses[0]) / h for m, h in zip(misses[1:], step, strict=True)])
         pose = pose - np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
     values = _values(pose)

@@ -76,7 +76,8 @@ def statements_table(rows: list[tuple[Path, dict, dict]]) -> str:
         return info["impact_values"][INDEX[name]] * 180 / 3.141592653589793
 
     lines = ["| trial | racket-forearm angle at 7 ms (deg) | swing strength ratio, max | same, 10 ms before impact "
-             "| wrist flexion after 20 ms (deg) | elbow flexion at impact (deg) | wrist ulnar deviation at impact (deg) |",
+             "| wrist flexion after 20 ms (deg) | elbow flexion at impact (deg) "
+             "| wrist ulnar deviation at impact (deg) |",
              "|---|---|---|---|---|---|---|"]
     for number, (_, prior, constrained) in zip(TRIAL_NUMBERS, rows, strict=True):
         lines.append(

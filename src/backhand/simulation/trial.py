@@ -37,6 +37,7 @@ from backhand.motion.columns import INDEX
 from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.motion.loads import joint_loads
 from backhand.motion.racket_in_hand import relative_point_velocity
+from backhand.motion.strength_check import strength_check
 from backhand.motion.trials import IN_HAND_SPEEDS, Trial, load_trial
 from backhand.parameters.backhand import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
 from backhand.parameters.ball import BALL_SCHEMA, contact_coefficients, friction_parameters, load_ball
@@ -49,7 +50,6 @@ from backhand.parameters.racket import (
     split_overrides,
 )
 from backhand.simulation.performance import racket_kinematics
-from backhand.motion.strength_check import strength_check
 
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)

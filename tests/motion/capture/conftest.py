@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from backhand.motion import chain_state, load_trial
+from backhand.motion.capture.synthetic import arm_markers, noisy, racket_markers
 from backhand.motion.reconstruct import motion_derivatives, reconstruct
 from backhand.motion.trials import trial_targets
-from backhand.motion.capture.synthetic import arm_markers, noisy, racket_markers
 
 RATE_HZ = 500.0  # a modern Vicon rate; at the thesis's 250 Hz (4.2.2) the 0.5 mm noise leaves up to 0.6 deg RMS
 
