@@ -126,6 +126,8 @@ def _chapter6(args) -> int:
                                                    "note": chapter6.ENSEMBLE_NOTE}
     text = chapter6_markdown(result, _command_line(args), ensemble)
     if target is not None:
+        # Read again: a long run must not undo edits made to the text around the markers meanwhile.
+        document = target.read_text(encoding="utf-8") if target.exists() else None
         with Staged() as staged:
             staged.path(target).write_text(with_generated(document, text), encoding="utf-8")
     emit({**result, **({"ensemble": ensemble} if ensemble else {})}, args.json, text.rstrip("\n"))
