@@ -124,8 +124,7 @@ def members(trial: Trial, n: int, seed: int = 0, progress: bool = False) -> list
     targets = trial_targets(trial)
     workers = min(n, os.cpu_count() or 1)
     if workers == 1:
-        built = [_build_member(targets, seed, i) for i in _progress(range(n), n, progress)]
-        return built
+        return [_build_member(targets, seed, i) for i in _progress(range(n), n, progress)]
     context = multiprocessing.get_context("spawn")  # no forked copies of the parent's threads
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         futures = [pool.submit(_build_member, targets, seed, i) for i in range(n)]
