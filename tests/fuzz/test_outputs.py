@@ -99,8 +99,14 @@ def test_an_interrupt_while_writing_leaves_nothing(signum, status, monkeypatch, 
         os.kill(os.getpid(), signum)  # delivered to the main thread: the handler raises here
 
     monkeypatch.setattr("backhand.report.plots.trace_plot", interrupted_plot)
-    got, out, err = run(["experiment", "plate", "--speed", "25", "--csv", "trace.csv", "--plot", "trace.png",
-                         "--json"], capsys)
+    # A shell starts background jobs with SIGINT ignored, and Python keeps that: give the test
+    # process Python's own Ctrl-C handler, as an interactive run has.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        got, out, err = run(["experiment", "plate", "--speed", "25", "--csv", "trace.csv", "--plot", "trace.png",
+                             "--json"], capsys)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert got == status and out == ""
     assert len(err.strip().splitlines()) == 1 and "no output was left behind" in err
     assert snapshot(workdir) == set()
