@@ -22,6 +22,9 @@ def register(subparsers) -> None:
     parser.add_argument("--identification", action="store_true",
                         help="also compare simulated annealing with the modern optimisers on the stringbed twin "
                              "experiment (several minutes)")
+    parser.add_argument("--reconstruction", action="store_true",
+                        help="also time the constrained reconstruction of trial 36 with its batched Jacobian "
+                             "against scipy's forward differences (a minute or two)")
     parser.set_defaults(handler=_bench)
 
 
@@ -38,5 +41,7 @@ def _bench(args) -> int:
         from backhand.identification.benchmark import sa_against_modern
 
         result["identification"] = sa_against_modern(progress=not args.json)
+    if args.reconstruction:
+        result.update(benchmark.reconstruction_benchmark())
     emit(result, args.json)
     return 0

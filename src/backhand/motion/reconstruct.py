@@ -367,10 +367,14 @@ def prior_shape(targets: ImpactTargets, priors: Priors) -> Shape:
 
 
 METHODS = ("constrained", "priors")
+# The constrained solve's Jacobian: all perturbed candidates in one vectorised evaluation, or
+# scipy's own forward differences (one evaluation per variable; kept for `backhand bench`).
+JACOBIANS = ("batched", "scipy")
 
 
 def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: ChainParameters | None = None,
-                time_s=None, *, method: str = "constrained", constraints=None) -> Reconstruction:
+                time_s=None, *, method: str = "constrained", constraints=None,
+                jacobian: str = "batched") -> Reconstruction:
     """The reconstructed histories of one trial (see the module notes). ``method="priors"`` is the
     earlier reconstruction (impact pose, rates, then the priors' shape); ``"constrained"`` starts
     from it and solves pose, rates and shape together under the statements of
@@ -382,6 +386,8 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
                          f"choose one of {', '.join(RACKET_GEOMETRY)}")
     if method not in METHODS:
         raise InputError("method", f"unknown reconstruction method {method!r}", f"choose one of {', '.join(METHODS)}")
+    if jacobian not in JACOBIANS:
+        raise InputError("jacobian", f"unknown Jacobian {jacobian!r}", f"choose one of {', '.join(JACOBIANS)}")
     if time_s is None:
         time_s = np.round(np.arange(-50, 51) * 0.002, 6)  # -0.1 to 0.1 s at 500 Hz
     values0, racket, offset, fit = impact_pose(targets, priors, params)
@@ -392,7 +398,7 @@ def reconstruct(targets: ImpactTargets, priors: Priors | None = None, params: Ch
     constraints = constraints or Constraints()
     if method == "constrained":
         values0, rates0, shape, racket, solved = _solve_constrained(targets, priors, params, fit.x, rates0, shape,
-                                                                    constraints)
+                                                                    constraints, jacobian)
         info.update(solved)
     else:  # the statements are reported for this motion too, not imposed
         (_, statements, _, _), = _objective(targets, priors, params, shape, constraints)(
@@ -515,7 +521,7 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
 
 
 def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,
-                       rates0: np.ndarray, shape0: Shape, constraints: Constraints):
+                       rates0: np.ndarray, shape0: Shape, constraints: Constraints, jacobian_kind: str = "batched"):
     """Pose, rates at impact and shape of the histories solved together: the impact conditions as
     near-hard residuals, the literature priors as soft ones and the statements of
     :mod:`backhand.motion.constraints` as one-sided penalties, from the prior-only solution."""
@@ -539,7 +545,8 @@ def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainPara
         base = rows[0][0]
         return np.column_stack([(r[0] - base) / h for r, h in zip(rows[1:], step, strict=True)])
 
-    fit = least_squares(residuals, x0, jac=jacobian, bounds=(lower, upper), x_scale="jac", max_nfev=300,
+    fit = least_squares(residuals, x0, jac=jacobian if jacobian_kind == "batched" else "2-point",
+                        bounds=(lower, upper), x_scale="jac", max_nfev=300,
                         xtol=1e-10, ftol=1e-10)
     pose, rates, shape = _split(fit.x, ramp)
     pose, rates = _polish(pose, rates, targets, priors, params)

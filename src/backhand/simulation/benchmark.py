@@ -129,3 +129,25 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
     out["cold_start_s"] = cold_start([sys.executable, "-m", "backhand.cli", "simulate", "--trial", str(TRIAL)]) \
         if cold else None
     return out
+
+
+def reconstruction_benchmark() -> dict:
+    """The constrained reconstruction of trial 36 (docs/trials.md, step 6) with its batched
+    Jacobian against scipy's own forward differences, one run each, side by side: wall times,
+    the speed-up and how far apart the two solutions' impact angles and rates end."""
+    from backhand.motion.reconstruct import reconstruct
+    from backhand.motion.trials import load_trial, trial_targets
+
+    targets = trial_targets(load_trial(TRIAL, with_motion=False))
+    runs = {}
+    for kind in ("batched", "scipy"):
+        started = time.perf_counter()
+        rec = reconstruct(targets, jacobian=kind)
+        runs[kind] = (time.perf_counter() - started, rec)
+    (fast, a), (slow, b) = runs["batched"], runs["scipy"]
+    return {"reconstruction_batched_wall_s": fast, "reconstruction_scipy_wall_s": slow,
+            "reconstruction_jacobian_speedup": slow / fast,
+            "reconstruction_evaluations": {"batched": a.info["constraint_evaluations"],
+                                           "scipy": b.info["constraint_evaluations"]},
+            "reconstruction_angles_agree_rad": float(np.abs(a.impact_values - b.impact_values).max()),
+            "reconstruction_rates_agree_rad_s": float(np.abs(a.impact_rates - b.impact_rates).max())}
