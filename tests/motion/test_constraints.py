@@ -119,3 +119,13 @@ def test_constrained_reconstruction_keeps_the_statements_on_the_written_motion(t
     # and the solver's own account agrees with this independent one
     assert rec.info["constraint_measures"]["swing_strength_ratio_max"] == pytest.approx(worst.max(), abs=0.05)
     assert rec.info["constraint_measures"]["racket_forearm_angle_deg"] == pytest.approx(angle / DEG, abs=0.2)
+
+
+def test_an_unknown_method_or_jacobian_is_refused_by_name():
+    from backhand.errors import InputError
+
+    targets = trial_targets(load_trial(36, with_motion=False))
+    with pytest.raises(InputError, match="jacobian"):
+        reconstruct(targets, jacobian="central")
+    with pytest.raises(InputError, match="method"):
+        reconstruct(targets, method="fit-the-tables")
