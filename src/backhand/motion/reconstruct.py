@@ -292,10 +292,11 @@ def _rate_priors(targets: ImpactTargets, priors: Priors) -> tuple[np.ndarray, np
     return mean, sd
 
 
-def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, params: ChainParameters,
-                 offset: np.ndarray) -> np.ndarray:
-    """Rates at impact nearest the priors (weighted) that give the impact point the measured velocity."""
-    mean, sd = _rate_priors(targets, priors)
+def _nearest_rates(values: np.ndarray, start: np.ndarray, targets: ImpactTargets, priors: Priors,
+                   params: ChainParameters, offset: np.ndarray) -> np.ndarray:
+    """The rates at impact nearest ``start`` (weighted by the rate priors' variances) that give
+    the impact point the velocity the arm must supply."""
+    _, sd = _rate_priors(targets, priors)
     # The impact point's velocity is linear in the rates: one column per unit rate.
     unit = np.eye(N_SIGNALS)
     state = chain_state(np.zeros(N_SIGNALS), np.repeat(values[None], N_SIGNALS, 0), unit,
@@ -304,7 +305,13 @@ def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, par
     weight = sd**2
     target = _carried_velocity(targets, state.bodies["hand"].rotation[0])
     gain = weight[:, None] * jacobian.T @ np.linalg.inv(jacobian @ (weight[:, None] * jacobian.T))
-    return mean + gain @ (target - jacobian @ mean)
+    return start + gain @ (target - jacobian @ start)
+
+
+def impact_rates(values: np.ndarray, targets: ImpactTargets, priors: Priors, params: ChainParameters,
+                 offset: np.ndarray) -> np.ndarray:
+    """Rates at impact nearest the priors (weighted) that give the impact point the measured velocity."""
+    return _nearest_rates(values, _rate_priors(targets, priors)[0], targets, priors, params, offset)
 
 
 def _bell(t, peak, width):
@@ -495,7 +502,7 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
             params: ChainParameters) -> tuple[np.ndarray, np.ndarray]:
     """The least change to the solved pose and rates that meets the impact conditions exactly
     (the solve itself meets them to the weight's few micrometres): Gauss-Newton steps of least
-    norm on the pose, then the rates' least-norm correction of :func:`impact_rates`."""
+    norm on the pose, then the rates' least-norm correction (:func:`_nearest_rates`)."""
     offset = _impact_point_offset(targets, params)
     zeros = np.zeros((_N_POSE + 1, N_SIGNALS))
     for _ in range(4):
@@ -508,16 +515,7 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
         misses = [_impact_residuals(hand.rotation[k], positions[k], x, targets) for k, x in enumerate(candidates)]
         jacobian = np.column_stack([(m - misses[0]) / h for m, h in zip(misses[1:], step, strict=True)])
         pose = pose - np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
-    values = _values(pose)
-    mean, sd = _rate_priors(targets, priors)
-    unit = np.eye(N_SIGNALS)
-    state = chain_state(np.zeros(N_SIGNALS), np.repeat(values[None], N_SIGNALS, 0), unit,
-                        np.zeros((N_SIGNALS, N_SIGNALS)), params)
-    jacobian = state.bodies["hand"].point(offset).velocity.T  # (3, 14): the velocity is linear in the rates
-    weight = sd**2
-    gain = weight[:, None] * jacobian.T @ np.linalg.inv(jacobian @ (weight[:, None] * jacobian.T))
-    target = _carried_velocity(targets, state.bodies["hand"].rotation[0])
-    return pose, rates + gain @ (target - jacobian @ rates)
+    return pose, _nearest_rates(_values(pose), rates, targets, priors, params, offset)
 
 
 def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,

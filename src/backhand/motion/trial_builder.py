@@ -7,6 +7,7 @@ RECONSTRUCTED. The six trials are rebuilt in parallel processes (about 15 s each
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from backhand.motion.csvfile import write_csv
@@ -73,7 +74,7 @@ def statements_table(rows: list[tuple[Path, dict, dict]]) -> str:
         return f"{a:.{digits}f} -> {b:.{digits}f}"
 
     def angle(info: dict, name: str) -> float:
-        return info["impact_values"][INDEX[name]] * 180 / 3.141592653589793
+        return math.degrees(info["impact_values"][INDEX[name]])
 
     lines = ["| trial | racket-forearm angle at 7 ms (deg) | swing strength ratio, max | same, 10 ms before impact "
              "| wrist flexion after 20 ms (deg) | elbow flexion at impact (deg) "
