@@ -9,6 +9,7 @@ import pytest
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Problem, solve
 from backhand.models import rigs
+from backhand.models.backhand import REFERENCE
 from backhand.parameters.ball import load_ball
 from backhand.parameters.racket import load_racket
 from backhand.simulation import arm, experiments
@@ -61,7 +62,9 @@ PROBLEMS = dict(_problems())
 
 
 def test_every_model_is_covered():
-    assert set(PROBLEMS) == set(rigs.FACTORIES) | {"backhand-racket", "backhand-wobbling-mass"}
+    # The reference formulation's rigs are compared with these in tests/components/test_formulations.py.
+    lean = {key for key in rigs.FACTORIES if not key.endswith(REFERENCE)}
+    assert set(PROBLEMS) == lean | {"backhand-racket", "backhand-wobbling-mass"}
 
 
 @pytest.mark.parametrize("key", sorted(PROBLEMS))

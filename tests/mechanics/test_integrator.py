@@ -21,14 +21,14 @@ N_COORDINATES = 1
 
 
 @cfunc(pointers.TERMS, cache=True, fastmath=True, error_model="numpy")
-def model_terms(t, y_at, p_at, x_at, mass_at, force_at):
+def model_terms(t, y_at, p_at, x_at, mass_at, accel_at):
     y = carray(pointers.as_pointer(y_at), (2,))
     p = carray(pointers.as_pointer(p_at), (3,))
     x = carray(pointers.as_pointer(x_at), (1,))
     mass = carray(pointers.as_pointer(mass_at), (1, 1))
-    force = carray(pointers.as_pointer(force_at), (1,))
+    accel = carray(pointers.as_pointer(accel_at), (1,))
     mass[0, 0] = 1.0
-    force[0] = -p[0]*y[0] - p[1]*y[1] + p[2]*x[0]
+    accel[0] = -p[0]*y[0] - p[1]*y[1] + p[2]*x[0]
 
 
 @cfunc(pointers.EVENTS, cache=True, error_model="numpy")
@@ -125,13 +125,3 @@ def test_ramped_input_drives_the_model(run):
 def test_quintic_smooth_step():
     assert integrator().quintic(0.0) == 0.0 and integrator().quintic(1.0) == 1.0 and integrator().quintic(0.5) == 0.5
     assert integrator().quintic(-3.0) == 0.0 and integrator().quintic(4.0) == 1.0  # clamped: no runaway after the ramp
-
-
-def test_spd_solver_matches_numpy():
-    rng = np.random.default_rng(3)
-    a = rng.normal(size=(7, 7))
-    a = a @ a.T + 7 * np.eye(7)
-    b = rng.normal(size=7)
-    x = b.copy()
-    integrator().solve_spd(a.copy(), x)
-    assert np.allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-12)

@@ -50,14 +50,14 @@ def test_each_kernel_equals_the_python_it_is_translated_from(key):
 
 
 def test_the_translator_names_what_it_does_not_take():
-    source = kernels.NULL_MODEL.replace("force[0] = 0.0", "force[0] = math.tan(t)")
+    source = kernels.NULL_MODEL.replace("accel[0] = 0.0", "accel[0] = math.tan(t)")
     kernels.translate(kernels.NULL_MODEL, "backhand_test")  # the unchanged one is taken
     with pytest.raises(NotImplementedError, match="math.tan"):
         kernels.translate(source, "backhand_test")
     with pytest.raises(NotImplementedError, match="indexing dy"):
-        kernels.translate(kernels.NULL_MODEL.replace("force[0] = 0.0", "dy[0] = 1.0"), "backhand_test")
+        kernels.translate(kernels.NULL_MODEL.replace("accel[0] = 0.0", "dy[0] = 1.0"), "backhand_test")
     with pytest.raises(NotImplementedError, match="line"):  # a loop is not straight-line code
-        kernels.translate(kernels.NULL_MODEL.replace("    force[0] = 0.0", "    for i in range(1):\n        pass"),
+        kernels.translate(kernels.NULL_MODEL.replace("    accel[0] = 0.0", "    for i in range(1):\n        pass"),
                           "backhand_test")
 
 

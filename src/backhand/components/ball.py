@@ -110,14 +110,18 @@ def add_stringbed_contact(asm: Assembly, ball: BallHandle, strings, normal: me.V
     select (one of them 1, the others 0), with that particle's friction coefficient
     ``ball.friction_mu.R_C``. The struck point is the weighted blend of the nine particles, so
     one contact law is evaluated instead of nine (a third of the racket model's right-hand side)
-    and a sweep over impact points still uses one compiled model."""
+    and a sweep over impact points still uses one compiled model. In the lean formulation the
+    reaction acts at the blend too: the blend moves as the weighted mean of the particles, so the
+    work done through each speed is the weighted sum of what the shares at the particles would do
+    (the weights sum to one), and Kane's method projects one force instead of nine (the
+    reference formulation's)."""
     from backhand.components.stringbed import POINTS
 
     weights = {point: asm.param(f"ball.target.{point[0]}_{point[1]}") for point in POINTS}
     struck = strings.blend(weights)
     mu = sum((w * asm.param(f"ball.friction_mu.{r}_{c}") for (r, c), w in weights.items()), sm.S.Zero)
-    force = add_contact(asm, ball, struck, normal, friction=mu, carrier=carrier,
-                        reaction_points=[(strings.nodes[point], w) for point, w in weights.items()])
+    shares = [(strings.nodes[point], w) for point, w in weights.items()] if asm.formulation == "reference" else None
+    force = add_contact(asm, ball, struck, normal, friction=mu, carrier=carrier, reaction_points=shares)
     for (r, c), w in weights.items():
         asm.add_output(f"ball_force_{r}_{c}_n", w * force, "N", "normal force between ball and this particle")
     return force

@@ -148,6 +148,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
     (``racket.stringbed.node_load_n.R_C``, zero unless a static test hangs a weight)."""
     points: dict[int, me.Point] = {}
     nodes, deflections, rates = {}, {}, {}
+    speeds: dict[int, sm.Function] = {}
     lateral = {n: asm.param(layout_parameter(n, "lateral")) for n in range(29, 50)}
     along = {n: asm.param(layout_parameter(n, "along")) for n in range(29, 50)}
     for n in range(29, 41):
@@ -163,6 +164,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         nodes[point] = node
         deflections[point] = q
         rates[point] = u
+        speeds[n] = u
         asm.add_body(me.Particle(f"string_particle_{n}", node, mass))
         load = asm.param(f"racket.stringbed.node_load_n.{point[0]}_{point[1]}")
         # No string damping in the thesis; the option exists to let a dynamic run settle.
@@ -182,9 +184,21 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         length = sm.sqrt(span.dot(span))
         tension = k * (length - rest) + pretension
         asm.add_potential(k * (length - rest) ** 2 / 2 + pretension * (length - rest))
-        pull = tension / length * span  # on A toward B; B feels the opposite
-        asm.add_force(points[a], pull)
-        asm.add_force(points[b], -pull)
+        if asm.formulation == "reference":
+            pull = tension / length * span  # on A toward B; B feels the opposite
+            asm.add_force(points[a], pull)
+            asm.add_force(points[b], -pull)
+            continue
+        # Both ends ride on the head (the anchors fixed in it, the particles along its normal F2)
+        # and the spring pulls along the line joining them, so it does work only through the
+        # particles' own speeds: on each, the pull's component along F2. Given so, as generalised
+        # forces, instead of as a pair of forces that Kane's method projects onto every speed of
+        # the frame only for the projections to cancel (the reference formulation).
+        along_normal = tension / length * span.dot(F.y)
+        if a in speeds:
+            asm.add_generalised_force(speeds[a], along_normal)
+        if b in speeds:
+            asm.add_generalised_force(speeds[b], -along_normal)
     return StringbedHandle(nodes, deflections, rates, {p: lateral[n] for p, n in LISTING_PARTICLE.items()},
                            {p: along[n] for p, n in LISTING_PARTICLE.items()}, F, pin, asm.N)
 

@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "382981f30975e8e5"
+SOURCE_HASH = "f311c42a477b27f6"
 N_COORDINATES = 5
 N_OUTPUTS = 18
 N_EVENTS = 0
@@ -17,12 +17,12 @@ EVENTS = []
 
 
 @cfunc(pointers.TERMS, cache=True, fastmath=True, error_model="numpy")
-def model_terms(t, y_at, p_at, x_at, mass_at, force_at):
+def model_terms(t, y_at, p_at, x_at, mass_at, accel_at):
     y = carray(pointers.as_pointer(y_at), (10,))
     p = carray(pointers.as_pointer(p_at), (8,))
     x = carray(pointers.as_pointer(x_at), (15,))
     mass = carray(pointers.as_pointer(mass_at), (5, 5))
-    force = carray(pointers.as_pointer(force_at), (5,))
+    accel = carray(pointers.as_pointer(accel_at), (5,))
     q_0 = y[0]
     q_1 = y[1]
     q_2 = y[2]
@@ -146,21 +146,65 @@ def model_terms(t, y_at, p_at, x_at, mass_at, force_at):
     c72 = c49*c51
     c73 = c49*c59
     c74 = c51*c59
-    mass[0, 0] = p2_mass_kg
-    mass[0, 3] = -c33*c36
-    mass[0, 4] = -c39*c40
-    mass[1, 1] = p2_mass_kg
-    mass[1, 3] = c36*c37
-    mass[1, 4] = -c40*c41
-    mass[2, 2] = p2_mass_kg
-    mass[2, 4] = -c36
-    mass[3, 3] = ((c38)*(c38))*p3_inertia_1_kgm2 + c42*c43 + c42*p5_inertia_3_kgm2
-    mass[4, 4] = c43 + p4_inertia_2_kgm2
-    force[0] = c33*c65 - c37*c53 - c39*c62 - c46 + f_0 + f_3 + f_9
-    force[1] = -c33*c53 - c37*c65 - c41*c62 - c67 + f_1 + f_10 + f_4
-    force[2] = -c35*c61 + c38*c52*p2_mass_kg - c68 + f_11 + f_2 + f_5
-    force[3] = c33*c34*c70 - c34*c37*c71 + c34*p1_length_m*(-c33*f_9 + c37*f_10) - c34*(-c73*p3_inertia_1_kgm2 + c73*p4_inertia_2_kgm2 + p5_inertia_3_kgm2*(c49*c57 + c59*u_4 + c63)) - c36*c64 + c38*(-c72*p4_inertia_2_kgm2 + c72*p5_inertia_3_kgm2 + p3_inertia_1_kgm2*(c33*c34*x5_angular_acceleration_y + c34*c37*x3_angular_acceleration_x + c34*c49*u_3 - c38*x7_angular_acceleration_z - c50*u_4 - c51*u_4)) + c69*(-c33*f_0 + c37*f_1)
-    force[4] = c39*c70 + c40*c61 + c41*c71 + c68*c69 - c74*p3_inertia_1_kgm2 + c74*p5_inertia_3_kgm2 - p0_com_from_proximal_m*(c34*f_2 + c39*f_0 + c41*f_1) - p1_length_m*(c34*f_11 + c39*f_9 + c41*f_10) - p4_inertia_2_kgm2*(-c50*c59 - c51*c57 - c56)
+    mass_0_0 = p2_mass_kg
+    mass_0_3 = -c33*c36
+    mass_0_4 = -c39*c40
+    mass_1_1 = p2_mass_kg
+    mass_1_3 = c36*c37
+    mass_1_4 = -c40*c41
+    mass_2_2 = p2_mass_kg
+    mass_2_4 = -c36
+    mass_3_3 = ((c38)*(c38))*p3_inertia_1_kgm2 + c42*c43 + c42*p5_inertia_3_kgm2
+    mass_4_4 = c43 + p4_inertia_2_kgm2
+    force_0 = c33*c65 - c37*c53 - c39*c62 - c46 + f_0 + f_3 + f_9
+    force_1 = -c33*c53 - c37*c65 - c41*c62 - c67 + f_1 + f_10 + f_4
+    force_2 = -c35*c61 + c38*c52*p2_mass_kg - c68 + f_11 + f_2 + f_5
+    force_3 = c33*c34*c70 - c34*c37*c71 + c34*p1_length_m*(-c33*f_9 + c37*f_10) - c34*(-c73*p3_inertia_1_kgm2 + c73*p4_inertia_2_kgm2 + p5_inertia_3_kgm2*(c49*c57 + c59*u_4 + c63)) - c36*c64 + c38*(-c72*p4_inertia_2_kgm2 + c72*p5_inertia_3_kgm2 + p3_inertia_1_kgm2*(c33*c34*x5_angular_acceleration_y + c34*c37*x3_angular_acceleration_x + c34*c49*u_3 - c38*x7_angular_acceleration_z - c50*u_4 - c51*u_4)) + c69*(-c33*f_0 + c37*f_1)
+    force_4 = c39*c70 + c40*c61 + c41*c71 + c68*c69 - c74*p3_inertia_1_kgm2 + c74*p5_inertia_3_kgm2 - p0_com_from_proximal_m*(c34*f_2 + c39*f_0 + c41*f_1) - p1_length_m*(c34*f_11 + c39*f_9 + c41*f_10) - p4_inertia_2_kgm2*(-c50*c59 - c51*c57 - c56)
+    pivot_2 = 1.0/math.sqrt(mass_2_2)
+    chol_4_2 = mass_2_4*pivot_2
+    update_4_4_2 = mass_4_4 - chol_4_2*chol_4_2
+    pivot_0 = 1.0/math.sqrt(mass_0_0)
+    chol_3_0 = mass_0_3*pivot_0
+    chol_4_0 = mass_0_4*pivot_0
+    update_3_3_0 = mass_3_3 - chol_3_0*chol_3_0
+    update_4_3_0 = -chol_4_0*chol_3_0
+    update_4_4_0 = update_4_4_2 - chol_4_0*chol_4_0
+    pivot_1 = 1.0/math.sqrt(mass_1_1)
+    chol_3_1 = mass_1_3*pivot_1
+    chol_4_1 = mass_1_4*pivot_1
+    update_3_3_1 = update_3_3_0 - chol_3_1*chol_3_1
+    update_4_3_1 = update_4_3_0 - chol_4_1*chol_3_1
+    update_4_4_1 = update_4_4_0 - chol_4_1*chol_4_1
+    pivot_3 = 1.0/math.sqrt(update_3_3_1)
+    chol_4_3 = update_4_3_1*pivot_3
+    update_4_4_3 = update_4_4_1 - chol_4_3*chol_4_3
+    pivot_4 = 1.0/math.sqrt(update_4_4_3)
+    solved_2 = (force_2)*pivot_2
+    solved_0 = (force_0)*pivot_0
+    solved_1 = (force_1)*pivot_1
+    solved_3 = (force_3 - chol_3_0*solved_0 - chol_3_1*solved_1)*pivot_3
+    solved_4 = (force_4 - chol_4_2*solved_2 - chol_4_0*solved_0 - chol_4_1*solved_1 - chol_4_3*solved_3)*pivot_4
+    accel_4 = (solved_4)*pivot_4
+    accel_3 = (solved_3 - chol_4_3*accel_4)*pivot_3
+    accel_1 = (solved_1 - chol_3_1*accel_3 - chol_4_1*accel_4)*pivot_1
+    accel_0 = (solved_0 - chol_3_0*accel_3 - chol_4_0*accel_4)*pivot_0
+    accel_2 = (solved_2 - chol_4_2*accel_4)*pivot_2
+    mass[0, 0] = mass_0_0
+    mass[0, 3] = mass_0_3
+    mass[0, 4] = mass_0_4
+    mass[1, 1] = mass_1_1
+    mass[1, 3] = mass_1_3
+    mass[1, 4] = mass_1_4
+    mass[2, 2] = mass_2_2
+    mass[2, 4] = mass_2_4
+    mass[3, 3] = mass_3_3
+    mass[4, 4] = mass_4_4
+    accel[0] = accel_0
+    accel[1] = accel_1
+    accel[2] = accel_2
+    accel[3] = accel_3
+    accel[4] = accel_4
 
 
 @cfunc(pointers.EVENTS, cache=True, error_model="numpy")

@@ -38,6 +38,13 @@ BASE_INPUTS = (
 )
 GRAVITY_INPUTS = ("gravity.x", "gravity.y", "gravity.z")
 
+# How components hand their loads to Kane's method (the same equations of motion either way):
+# "lean" gives a load only the speeds it does work through (a spring inside the racket head as a
+# generalised force on its string particles, the ball's reaction at the struck point), which cuts
+# the generated racket's operations by a third; "reference" is the formulation of the first two
+# waves (every load a force at its points, projected on every speed), kept as the check.
+FORMULATIONS = ("lean", "reference")
+
 
 @dataclass
 class Output:
@@ -73,11 +80,14 @@ class Assembly:
 
     name: str
     moving_base: bool = False
+    formulation: str = "lean"
     N: me.ReferenceFrame = field(init=False)
     base: me.ReferenceFrame = field(init=False)
     origin: me.Point = field(init=False)
 
     def __post_init__(self):
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {FORMULATIONS}")
         self.N = me.ReferenceFrame("N")
         self.origin = me.Point("base_origin")
         self._parameters: dict[str, sm.Symbol] = {}
@@ -160,6 +170,15 @@ class Assembly:
 
     def add_torque(self, frame: me.ReferenceFrame, vector: me.Vector) -> None:
         self._loads.append((frame, vector))
+
+    def add_generalised_force(self, speed: sm.Function, expr) -> None:
+        """A generalised active force on one speed alone: what a load contributes when its work
+        is done through that speed only (a spring between two points of a body whose relative
+        motion is the speed's). Applied at a point that moves with the speed along a base axis,
+        so Kane's method projects it onto that speed and nothing else."""
+        point = me.Point(f"generalised_{len(self._loads)}")
+        point.set_vel(self.N, speed * self.base.x)
+        self._loads.append((point, sm.sympify(expr) * self.base.x))
 
     def add_output(self, name: str, expr, unit: str, description: str = "") -> None:
         self.outputs[name] = Output(sm.sympify(expr), unit, description)

@@ -1,8 +1,9 @@
 """From derived equations to a compiled, cached model module.
 
 The module is Python source (readable, diffable): the model's three straight-line functions
-(mass matrix and forcing, events, outputs) as numba ``cfunc`` functions of raw array addresses
-(``mechanics.pointers``), which ``mechanics.kernels`` translates to LLVM instead by default. It is
+(the mass matrix, the forcing and the accelerations solved from them; events; outputs) as numba
+``cfunc`` functions of raw array addresses (``mechanics.pointers``), which ``mechanics.kernels``
+translates to LLVM instead by default. It is
 kept in the model cache (:mod:`backhand.mechanics.cache`) under a key that hashes every source
 shaping it (the assembly code, the components, this printer, the calling convention) and the
 sympy and numba versions.
@@ -127,7 +128,7 @@ def _arrays(eq: Equations, names, indent="    ") -> list[str]:
     """The arrays behind a kernel's address arguments (``y = carray(pointers.as_pointer(y_at), (40,))``)."""
     n = len(eq.q)
     shapes = {"y": (2 * n,), "p": (max(len(eq.parameter_symbols), 1),), "x": (max(len(eq.input_symbols), 1),),
-              "mass": (n, n), "force": (n,), "g": (max(len(eq.events), 1),), "ydot": (2 * n,),
+              "mass": (n, n), "accel": (n,), "g": (max(len(eq.events), 1),), "ydot": (2 * n,),
               "out": (max(len(eq.outputs), 1),)}
     return [f"{indent}{name} = carray(pointers.as_pointer({name}_at), {shapes[name]!r})" for name in names]
 
@@ -143,8 +144,68 @@ def _unpack(eq: Equations, with_udot: bool, indent="    ") -> list[str]:
     return lines
 
 
+def elimination_order(n: int, entries: list[tuple[int, int]]) -> list[int]:
+    """An order of the coordinates for factorising a mass matrix with these nonzero upper entries:
+    greedy minimum degree (the coordinate coupled to the fewest not yet eliminated goes first), so
+    that the racket's string particles and ball, each coupled to the frame alone, are eliminated
+    before the frame's dense block and create no new nonzeros."""
+    coupled = {i: set() for i in range(n)}
+    for i, j in entries:
+        if i != j:
+            coupled[i].add(j)
+            coupled[j].add(i)
+    order, remaining = [], set(range(n))
+    while remaining:
+        pivot = min(remaining, key=lambda k: (len(coupled[k] & remaining), k))
+        neighbours = coupled[pivot] & remaining
+        for k in neighbours:  # eliminating the pivot couples its neighbours with each other
+            coupled[k] |= neighbours - {k}
+        order.append(pivot)
+        remaining.remove(pivot)
+    return order
+
+
+def solve_lines(n: int, entries: list[tuple[int, int]], indent="    ") -> list[str]:
+    """Straight-line code solving ``mass accel = force`` for the accelerations: a Cholesky
+    factorisation in :func:`elimination_order` that touches only the structural nonzeros, then the
+    two triangular solves. Reads the locals ``mass_i_j`` (i <= j) and ``force_i``; writes ``accel_i``.
+
+    Written out rather than looped because the pattern is known when the model is generated: a
+    dense 20 x 20 factorisation in a loop cost as much as the racket's whole forcing."""
+    order = elimination_order(n, entries)
+    rank = {k: r for r, k in enumerate(order)}
+    current = {}  # (row, column) by rank, row >= column: the name holding the updated entry
+    for i, j in entries:
+        a, b = sorted((rank[i], rank[j]), reverse=True)
+        current[(a, b)] = f"mass_{min(i, j)}_{max(i, j)}"
+    lines, factor = [], {}
+    for k in range(n):
+        c = order[k]
+        lines.append(f"{indent}pivot_{c} = 1.0/math.sqrt({current[(k, k)]})")
+        below = sorted(a for (a, b) in current if b == k and a > k)
+        for a in below:
+            factor[(a, k)] = f"chol_{order[a]}_{c}"
+            lines.append(f"{indent}{factor[(a, k)]} = {current[(a, k)]}*pivot_{c}")
+        for x, a in enumerate(below):
+            for b in below[: x + 1]:
+                name = f"update_{order[a]}_{order[b]}_{c}"
+                previous = current.get((a, b))
+                product = f"{factor[(a, k)]}*{factor[(b, k)]}"
+                lines.append(f"{indent}{name} = {previous} - {product}" if previous else f"{indent}{name} = -{product}")
+                current[(a, b)] = name
+    for k in range(n):  # L z = force
+        c = order[k]
+        terms = "".join(f" - {factor[(k, b)]}*solved_{order[b]}" for b in range(k) if (k, b) in factor)
+        lines.append(f"{indent}solved_{c} = (force_{c}{terms})*pivot_{c}")
+    for k in reversed(range(n)):  # L^T accel = z
+        c = order[k]
+        terms = "".join(f" - {factor[(a, k)]}*accel_{order[a]}" for a in range(k + 1, n) if (a, k) in factor)
+        lines.append(f"{indent}accel_{c} = (solved_{c}{terms})*pivot_{c}")
+    return lines
+
+
 def generate_source(eq: Equations) -> str:
-    """Python source of the model functions followed by the integrator."""
+    """Python source of the model functions."""
     n = len(eq.q)
     mass_entries = [(i, j) for i in range(n) for j in range(i, n) if eq.mass_matrix[i, j] != 0]
     # Two passes: the load components first (they are symbols in the forcing), then the rest.
@@ -177,12 +238,15 @@ def generate_source(eq: Equations) -> str:
         # fastmath: reassociation and FMA in the big expressions; numpy error model: no Python
         # exceptions from inside compiled code (a bad state shows as a non-finite one instead)
         '@cfunc(pointers.TERMS, cache=True, fastmath=True, error_model="numpy")',
-        "def model_terms(t, y_at, p_at, x_at, mass_at, force_at):",
-        *_arrays(eq, ("y", "p", "x", "mass", "force")),
+        "def model_terms(t, y_at, p_at, x_at, mass_at, accel_at):",
+        *_arrays(eq, ("y", "p", "x", "mass", "accel")),
         *_unpack(eq, with_udot=False),
         *_body(subexprs, []),
-        *_body([], [(f"mass[{i}, {j}]", e) for (i, j), e in zip(mass_entries, mass_reduced, strict=True)]),
-        *_body([], [(f"force[{i}]", e) for i, e in enumerate(forcing_reduced)]),
+        *_body([], [(f"mass_{i}_{j}", e) for (i, j), e in zip(mass_entries, mass_reduced, strict=True)]),
+        *_body([], [(f"force_{i}", e) for i, e in enumerate(forcing_reduced)]),
+        *solve_lines(n, mass_entries),
+        *[f"    mass[{i}, {j}] = mass_{i}_{j}" for i, j in mass_entries],
+        *[f"    accel[{i}] = accel_{i}" for i in range(n)],
         "",
         "",
     ]

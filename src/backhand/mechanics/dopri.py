@@ -75,49 +75,14 @@ def evaluate_inputs(t, input_kind, input_index, ramps, table_t0, table_dt, table
 
 
 @njit(cache=True, error_model="numpy")
-def solve_spd(a, b):
-    """Solve a x = b in place (b becomes x) for a small symmetric positive-definite matrix.
-
-    Hand-written because, for the 3 to 25 coordinates of these models, a LAPACK call costs more
-    than the factorisation itself."""
-    n = b.shape[0]
-    for j in range(n):
-        s = a[j, j]
-        for k in range(j):
-            s -= a[j, k] * a[j, k]
-        d = math.sqrt(s)
-        a[j, j] = d
-        for i in range(j + 1, n):
-            s = a[i, j]
-            for k in range(j):
-                s -= a[i, k] * a[j, k]
-            a[i, j] = s / d
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= a[i, k] * b[k]
-        b[i] = s / a[i, i]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for k in range(i + 1, n):
-            s -= a[k, i] * b[k]
-        b[i] = s / a[i, i]
-
-
-@njit(cache=True, error_model="numpy")
-def model_rhs(model, t, y, p, x, dy, mass, force):
-    """The state derivative: the model's mass matrix and forcing, then the accelerations. ``mass``
-    keeps zeros where the model has none (the kernel writes only the others; the solve overwrites
-    only the lower triangle, which is filled again here)."""
-    n = force.shape[0]
-    model[0](t, y.ctypes.data, p.ctypes.data, x.ctypes.data, mass.ctypes.data, force.ctypes.data)
-    for i in range(n):
-        for j in range(i + 1, n):
-            mass[j, i] = mass[i, j]
-    solve_spd(mass, force)
+def model_rhs(model, t, y, p, x, dy, mass, accel):
+    """The state derivative: the model's kernel writes its mass matrix (upper triangle) and the
+    accelerations it solved for (``codegen.solve_lines``)."""
+    n = accel.shape[0]
+    model[0](t, y.ctypes.data, p.ctypes.data, x.ctypes.data, mass.ctypes.data, accel.ctypes.data)
     for i in range(n):
         dy[i] = y[n + i]
-        dy[n + i] = force[i]
+        dy[n + i] = accel[i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -126,9 +91,9 @@ def model_events(model, t, y, p, x, g):
 
 
 @njit(cache=True, error_model="numpy")
-def _derivative(model, t, y, p, inputs, x, dy, mass, force):
+def _derivative(model, t, y, p, inputs, x, dy, mass, accel):
     evaluate_inputs(t, inputs[0], inputs[1], inputs[2], inputs[3][0], inputs[3][1], inputs[4], x)
-    model_rhs(model, t, y, p, x, dy, mass, force)
+    model_rhs(model, t, y, p, x, dy, mass, accel)
 
 
 @njit(cache=True, error_model="numpy")
@@ -148,7 +113,7 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
     n = y0.shape[0]
     inputs = (input_kind, input_index, ramps, (table_t0, table_dt), table)
     x = np.zeros(input_kind.shape[0])
-    mass, force = np.zeros((n // 2, n // 2)), np.empty(n // 2)
+    mass, accel = np.zeros((n // 2, n // 2)), np.empty(n // 2)
     n_samples_max = int((t_end - t0) / sample_dt + 1e-9) + 3
     next_sample = math.floor((t0 - sample_origin) / sample_dt + 1e-9) + 1
     sample_times = np.empty(n_samples_max)
@@ -165,7 +130,7 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
     work = np.empty((8, n))
     ytmp, ynew, yerr, r2, r3, r4, r5, ys = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7]
 
-    _derivative(model, t, y, p, inputs, x, k1, mass, force)
+    _derivative(model, t, y, p, inputs, x, k1, mass, accel)
     n_rhs = 1
     if n_events > 0:
         model_events(model, t, y, p, x, g_old)
@@ -189,25 +154,25 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
             break
         for i in range(n):
             ytmp[i] = y[i] + h * (0.2 * k1[i])
-        _derivative(model, t + 0.2 * h, ytmp, p, inputs, x, k2, mass, force)
+        _derivative(model, t + 0.2 * h, ytmp, p, inputs, x, k2, mass, accel)
         for i in range(n):
             ytmp[i] = y[i] + h * (3.0 / 40.0 * k1[i] + 9.0 / 40.0 * k2[i])
-        _derivative(model, t + 0.3 * h, ytmp, p, inputs, x, k3, mass, force)
+        _derivative(model, t + 0.3 * h, ytmp, p, inputs, x, k3, mass, accel)
         for i in range(n):
             ytmp[i] = y[i] + h * (44.0 / 45.0 * k1[i] - 56.0 / 15.0 * k2[i] + 32.0 / 9.0 * k3[i])
-        _derivative(model, t + 0.8 * h, ytmp, p, inputs, x, k4, mass, force)
+        _derivative(model, t + 0.8 * h, ytmp, p, inputs, x, k4, mass, accel)
         for i in range(n):
             ytmp[i] = y[i] + h * (19372.0 / 6561.0 * k1[i] - 25360.0 / 2187.0 * k2[i]
                                   + 64448.0 / 6561.0 * k3[i] - 212.0 / 729.0 * k4[i])
-        _derivative(model, t + 8.0 / 9.0 * h, ytmp, p, inputs, x, k5, mass, force)
+        _derivative(model, t + 8.0 / 9.0 * h, ytmp, p, inputs, x, k5, mass, accel)
         for i in range(n):
             ytmp[i] = y[i] + h * (9017.0 / 3168.0 * k1[i] - 355.0 / 33.0 * k2[i] + 46732.0 / 5247.0 * k3[i]
                                   + 49.0 / 176.0 * k4[i] - 5103.0 / 18656.0 * k5[i])
-        _derivative(model, t + h, ytmp, p, inputs, x, k6, mass, force)
+        _derivative(model, t + h, ytmp, p, inputs, x, k6, mass, accel)
         for i in range(n):
             ynew[i] = y[i] + h * (35.0 / 384.0 * k1[i] + 500.0 / 1113.0 * k3[i] + 125.0 / 192.0 * k4[i]
                                   - 2187.0 / 6784.0 * k5[i] + 11.0 / 84.0 * k6[i])
-        _derivative(model, t + h, ynew, p, inputs, x, k7, mass, force)
+        _derivative(model, t + h, ynew, p, inputs, x, k7, mass, accel)
         n_rhs += 6
         steps += 1
         err = 0.0
@@ -295,12 +260,12 @@ def evaluate_outputs(model, times, states, p, input_kind, input_index, ramps, ta
     out = np.empty((times.shape[0], n_outputs))
     x = np.zeros(input_kind.shape[0])
     ydot, y = np.empty(n), np.empty(n)
-    mass, force = np.zeros((n // 2, n // 2)), np.empty(n // 2)
+    mass, accel = np.zeros((n // 2, n // 2)), np.empty(n // 2)
     row = np.empty(max(n_outputs, 1))
     for k in range(times.shape[0]):
         y[:] = states[k]  # contiguous whatever the layout of states
         evaluate_inputs(times[k], input_kind, input_index, ramps, table_t0, table_dt, table, x)
-        model_rhs(model, times[k], y, p, x, ydot, mass, force)
+        model_rhs(model, times[k], y, p, x, ydot, mass, accel)
         model[2](times[k], y.ctypes.data, p.ctypes.data, x.ctypes.data, ydot.ctypes.data, row.ctypes.data)
         out[k] = row[:n_outputs]
     return out
@@ -312,9 +277,9 @@ def evaluate_derivative(model, t, y, p, input_kind, input_index, ramps, table_t0
     n = y.shape[0]
     x = np.zeros(input_kind.shape[0])
     dy = np.empty(n)
-    mass, force = np.zeros((n // 2, n // 2)), np.empty(n // 2)
+    mass, accel = np.zeros((n // 2, n // 2)), np.empty(n // 2)
     evaluate_inputs(t, input_kind, input_index, ramps, table_t0, table_dt, table, x)
-    model_rhs(model, t, np.ascontiguousarray(y), p, x, dy, mass, force)
+    model_rhs(model, t, np.ascontiguousarray(y), p, x, dy, mass, accel)
     return dy
 
 
@@ -323,9 +288,9 @@ def repeat_rhs(model, calls, t, y, p, x):
     """The state derivative ``calls`` times at one state (for timing one right-hand side)."""
     n = y.shape[0]
     dy = np.empty(n)
-    mass, force = np.zeros((n // 2, n // 2)), np.empty(n // 2)
+    mass, accel = np.zeros((n // 2, n // 2)), np.empty(n // 2)
     total = 0.0
     for i in range(calls):
-        model_rhs(model, t + 1e-9 * (i % 7), y, p, x, dy, mass, force)
+        model_rhs(model, t + 1e-9 * (i % 7), y, p, x, dy, mass, accel)
         total += dy[0]
     return total

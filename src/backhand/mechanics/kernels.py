@@ -29,7 +29,7 @@ from backhand.mechanics import cache
 # The kernels of a model: (name, source function, whether fast-math as numba compiles it, arrays
 # read, arrays written), in the order of ``pointers.SIGNATURES``.
 KERNELS = (
-    ("terms", "model_terms", True, ("y", "p", "x"), ("mass", "force")),
+    ("terms", "model_terms", True, ("y", "p", "x"), ("mass", "accel")),
     ("events", "model_events", False, ("y", "p", "x"), ("g",)),
     ("outputs", "model_outputs", False, ("y", "p", "x", "ydot"), ("out",)),
 )
@@ -285,11 +285,11 @@ NULL_MODEL = """\
 N_COORDINATES = 1
 
 
-def model_terms(t, y_at, p_at, x_at, mass_at, force_at):
+def model_terms(t, y_at, p_at, x_at, mass_at, accel_at):
     mass = carray(pointers.as_pointer(mass_at), (1, 1))
-    force = carray(pointers.as_pointer(force_at), (1,))
+    accel = carray(pointers.as_pointer(accel_at), (1,))
     mass[0, 0] = 1.0
-    force[0] = 0.0
+    accel[0] = 0.0
 
 
 def model_events(t, y_at, p_at, x_at, g_at):

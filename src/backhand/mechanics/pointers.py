@@ -5,7 +5,8 @@ Every model's three functions (its *kernels*), whichever compiler made them (LLV
 so one integrator (``mechanics.dopri``), compiled once for all models, calls any of them through a
 pointer:
 
-    terms(t, y, p, x, mass, force)   the mass matrix (upper triangle, row-major n x n) and forcing
+    terms(t, y, p, x, mass, accel)   the mass matrix (upper triangle, row-major n x n) and the
+                                     accelerations (the kernel solves for them)
     events(t, y, p, x, g)            the event functions
     outputs(t, y, p, x, ydot, out)   the named outputs
 

@@ -9,6 +9,10 @@ put on the bones (``backhand.simulation.trial``).
 With the torque-driven arm (``options.arm``) the forearm's long-axis rotation and the wrist are
 free from impact on: the distal arm, its soft tissue and the racket group are one system on the
 forearm's prescribed base (``distal_arm``), one compiled model per choice of free joints.
+
+Each model with the racket exists in both formulations (``mechanics.assembly.FORMULATIONS``): the
+key names the lean one, the key with :data:`REFERENCE` appended the reference one
+(:func:`formulation_key`).
 """
 
 from __future__ import annotations
@@ -25,11 +29,18 @@ from backhand.components.wobbling_mass import add_wobbling_mass
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.model import Model, compile_assembly
 
+REFERENCE = "-reference"  # the key suffix of a model in the reference formulation
 
-def racket_in_hand() -> Assembly:
+
+def formulation_key(key: str, formulation: str) -> str:
+    """The model ``key`` in this formulation (``options.formulation``)."""
+    return key + REFERENCE if formulation == "reference" else key
+
+
+def racket_in_hand(formulation: str = "lean") -> Assembly:
     """Racket, strings and ball on the hand (the base; its origin the hand's centre of mass, the
     listing's DO), held by the grip."""
-    asm = Assembly("backhand-racket", moving_base=True)
+    asm = Assembly(formulation_key("backhand-racket", formulation), moving_base=True, formulation=formulation)
     add_racket_in_hand(asm)
     return asm
 
@@ -70,10 +81,10 @@ def distal_arm_key(free: tuple[str, ...]) -> str:
     return "backhand-distal-arm-" + "-".join(j.replace("_", "-") for j in ordered)
 
 
-def distal_arm(free: tuple[str, ...] = JOINT_NAMES) -> Assembly:
+def distal_arm(free: tuple[str, ...] = JOINT_NAMES, formulation: str = "lean") -> Assembly:
     """Forearm (about its long axis), hand, forearm soft tissue and the racket group on the forearm's
     prescribed base (the forearm before its long-axis rotation; origin the elbow P2)."""
-    asm = Assembly(distal_arm_key(free), moving_base=True)
+    asm = Assembly(formulation_key(distal_arm_key(free), formulation), moving_base=True, formulation=formulation)
     arm = add_distal_arm(asm, free)
     with asm.carried_by(arm.forearm, asm.origin):  # the tissue hangs from the elbow and the wrist
         add_wobbling_mass(asm)
@@ -85,6 +96,8 @@ def distal_arm(free: tuple[str, ...] = JOINT_NAMES) -> Assembly:
 FACTORIES = {"backhand-racket": racket_in_hand, "backhand-wobbling-mass": wobbling_mass}
 FACTORIES |= {distal_arm_key(free): partial(distal_arm, free)
               for n in (1, 2, 3) for free in combinations(JOINT_NAMES, n)}
+FACTORIES |= {formulation_key(key, "reference"): partial(factory, formulation="reference")
+              for key, factory in list(FACTORIES.items()) if key != "backhand-wobbling-mass"}
 
 
 def model(key: str) -> Model:

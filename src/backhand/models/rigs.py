@@ -8,12 +8,15 @@ parameters ``ball.target.R_C``, so a sweep over impact points uses one compiled 
 
 from __future__ import annotations
 
+from functools import partial
+
 from backhand.components.arm import JOINT_NAMES, add_distal_arm
 from backhand.components.ball import add_ball, add_contact, add_stringbed_contact
 from backhand.components.frame import add_frame
 from backhand.components.stringbed import add_stringbed
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.model import Model, compile_assembly
+from backhand.models.backhand import formulation_key
 
 
 def plate() -> Assembly:
@@ -33,10 +36,10 @@ def _ball_on_strings(asm: Assembly, frame, strings) -> None:
                           carrier=frame.F if frame.F is not asm.base else None)
 
 
-def clamped_racket(hold: str = "clamped") -> Assembly:
+def clamped_racket(hold: str = "clamped", formulation: str = "lean") -> Assembly:
     """The racket clamped in the rig (5.6.2): strings and ball; with ``hold='handle'`` the head
     also bends on its pin."""
-    asm = Assembly(f"racket-{hold}")
+    asm = Assembly(formulation_key(f"racket-{hold}", formulation), formulation=formulation)
     frame = add_frame(asm, hold=hold)
     strings = add_stringbed(asm, frame.F, frame.pin)
     _ball_on_strings(asm, frame, strings)
@@ -44,9 +47,10 @@ def clamped_racket(hold: str = "clamped") -> Assembly:
     return asm
 
 
-def free_racket(with_ball: bool = True) -> Assembly:
+def free_racket(with_ball: bool = True, formulation: str = "lean") -> Assembly:
     """A freely floating racket (no grip): for conservation checks."""
-    asm = Assembly("racket-free" + ("-ball" if with_ball else ""))
+    key = "racket-free" + ("-ball" if with_ball else "")
+    asm = Assembly(formulation_key(key, formulation), formulation=formulation)
     frame = add_frame(asm, hold="free")
     strings = add_stringbed(asm, frame.F, frame.pin)
     if with_ball:
@@ -84,12 +88,15 @@ def arm_on_fixed_elbow() -> Assembly:
 FACTORIES = {
     "plate": plate,
     "racket-clamped": clamped_racket,
-    "racket-handle": lambda: clamped_racket("handle"),
+    "racket-handle": partial(clamped_racket, "handle"),
     "racket-free-ball": free_racket,
-    "racket-free": lambda: free_racket(False),
+    "racket-free": partial(free_racket, False),
     "frame-suspended": suspended_frame,
     "arm-fixed-elbow": arm_on_fixed_elbow,
 }
+# The rigs with strings, also in the reference formulation (the others have no load it changes).
+FACTORIES |= {formulation_key(key, "reference"): partial(FACTORIES[key], formulation="reference")
+              for key in ("racket-clamped", "racket-handle", "racket-free-ball", "racket-free")}
 
 
 def model(key: str) -> Model:

@@ -61,6 +61,7 @@ _OPTIONS = {
     "options.ball": Spec("bool"),
     "options.gravity": Spec("bool"),
     "options.grip_initial_forces": Spec("bool"),
+    "options.formulation": Spec("choice", choices=("lean", "reference")),
 }
 # The torque-driven distal arm (options.arm = torque-driven; docs/arm.md): per joint, the range of
 # motion beyond which the passive torque acts, that torque's size and growth, and a joint damping.

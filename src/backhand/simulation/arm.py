@@ -30,7 +30,7 @@ from backhand.errors import InputError
 from backhand.mechanics.model import InputPlan
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models import rigs
-from backhand.models.backhand import distal_arm_key, model
+from backhand.models.backhand import distal_arm_key, formulation_key, model
 from backhand.motion import rotations
 from backhand.motion.chain import BodyKinematics, ChainParameters, ChainState, chain_state
 from backhand.motion.columns import ELBOW, INDEX
@@ -99,7 +99,7 @@ def distal_problem(setup: Setup, chain: ChainState) -> DistalProblem:
     """The distal arm with the racket group, starting as the trial at impact, activations zero."""
     free = free_joints(setup)
     joints = tuple(j for j in JOINTS if j.angle in free)
-    m = model(distal_arm_key(free))
+    m = model(formulation_key(distal_arm_key(free), setup.options["options.formulation"]))
     racket = racket_problem(setup, chain)  # the same racket start, grip forces and phases
     racket_m = racket.problem.model
     values = dict(zip(racket_m.parameters, racket.problem.parameters.tolist(), strict=True))

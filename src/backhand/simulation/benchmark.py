@@ -94,7 +94,8 @@ def rhs_timing(setup: sim.Setup, calls: int = 20000) -> dict:
     per_call = (time.perf_counter() - started) / calls
     solution = solve(problem)
     return {"rhs_us": per_call * 1e6, "rhs_evaluations": solution.n_rhs, "rhs_model": model.key,
-            "rhs_state_size": int(y.size), "compiler": kernels.compiler()}
+            "rhs_state_size": int(y.size), "compiler": kernels.compiler(),
+            "formulation": setup.options["options.formulation"]}
 
 
 def cold_start(command: list[str]) -> float:

@@ -18,6 +18,7 @@ from backhand.components.stringbed import POINTS, friction_region
 from backhand.errors import InputError
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, Solution, solve, solve_batch
+from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
 from backhand.parameters import Preset
 from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
@@ -173,13 +174,14 @@ class StringbedImpact:
 def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, angle_deg: float = 0.0,
                              plane: str = "longitudinal", *, ball_name: str = "pro-penn-titanium",
                              overrides: dict | None = None, hold: str = "clamped", friction: bool = True,
-                             rtol: float = 1e-9, atol: float = 1e-12) -> StringbedImpact:
+                             rtol: float = 1e-9, atol: float = 1e-12, formulation: str = "lean") -> StringbedImpact:
     """A ball fired at one of the nine stringbed points of the clamped racket (5.5.2, 5.6.2).
 
     ``angle_deg`` is measured from the stringbed normal, tilted towards the tip (plane
     'longitudinal', positive towards the tip) or across the face (plane 'lateral', positive
     towards column +1). The racket stands upright (tip up) in the rig. ``overrides`` maps
-    parameter paths (``racket.*`` and ``ball.*``, as ``backhand parameters`` lists them) to values."""
+    parameter paths (``racket.*`` and ``ball.*``, as ``backhand parameters`` lists them) to values.
+    ``formulation`` picks the rig's model (``options.formulation``: lean or reference)."""
     speed = _check_speed(speed)
     if not (math.isfinite(angle_deg) and -80 <= angle_deg <= 80):
         raise InputError("--angle", f"{angle_deg:g} degrees is not an impact angle", "give -80 to 80 degrees")
@@ -197,7 +199,7 @@ def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: fl
     if not friction:
         values.update({f"ball.friction_mu.{r}_{c}": 0.0 for r, c in POINTS})
     plan.constants.update(gravity("z"))
-    m = model("racket-clamped" if hold == "clamped" else "racket-handle")
+    m = model(formulation_key("racket-clamped" if hold == "clamped" else "racket-handle", formulation))
     lateral, along = _node_position(racket, point)
     theta = math.radians(angle_deg)
     tangent_axis = "ball.z" if plane == "longitudinal" else "ball.x"

@@ -13,7 +13,7 @@ from backhand.components.stringbed import POINTS, friction_region
 from backhand.errors import InputError
 from backhand.mechanics.model import LINEAR_DOWN, QUINTIC_DOWN, InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
-from backhand.models.backhand import model
+from backhand.models.backhand import formulation_key, model
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.racket_in_hand import relative_point_velocity
@@ -141,7 +141,7 @@ class RacketProblem:
 
 
 def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
-    m = model("backhand-racket")
+    m = model(formulation_key("backhand-racket", setup.options["options.formulation"]))
     hand = chain.bodies["hand"]
     hand_com = chain.points["hand_com"]
     grip_ramp = setup.grip["ramp_s"]

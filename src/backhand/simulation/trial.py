@@ -27,7 +27,7 @@ import pandas as pd
 
 from backhand import __version__
 from backhand.mechanics.model import compile_assemblies
-from backhand.models.backhand import FACTORIES, distal_arm_key
+from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.loads import joint_loads
 from backhand.motion.trials import Trial
@@ -84,9 +84,10 @@ def _no_ball(setup: Setup) -> Setup:
 
 def load_models(setup: Setup) -> None:
     """Load (and on a first run compile) the models a run of this setup needs, before any thread."""
-    keys = ["backhand-racket", "backhand-wobbling-mass"]  # the racket's also sets up the distal arm
-    if setup.parameters["options.arm"] == "torque-driven":
-        keys.insert(0, distal_arm_key(free_joints(setup)))
+    formulation = setup.options["options.formulation"]
+    keys = [formulation_key("backhand-racket", formulation), "backhand-wobbling-mass"]  # the racket's also sets up the
+    if setup.parameters["options.arm"] == "torque-driven":                               # distal arm
+        keys.insert(0, formulation_key(distal_arm_key(free_joints(setup)), formulation))
     compile_assemblies({key: FACTORIES[key] for key in keys})  # the integrator compiles meanwhile
 
 

@@ -1,0 +1,66 @@
+"""The lean formulation (the default) against the reference one (``options.formulation``): the same
+equations of motion handed to Kane's method in two ways, so the state derivatives agree to
+round-off at any state, and every rig and trial to within the integration tolerance."""
+
+import numpy as np
+import pytest
+
+from backhand.components.stringbed import POINTS, friction_region
+from backhand.mechanics.model import InputPlan
+from backhand.models.backhand import formulation_key
+from backhand.models.rigs import model
+from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball
+from backhand.parameters.racket import friction_coefficient, load_racket, racket_parameters
+from backhand.simulation import experiments
+from backhand.simulation import trial as sim
+
+RIG_KEYS = ("cor", "contact_time_ms", "peak_force_n", "peak_deflection_mm", "speed_out_m_s")
+TRIAL_KEYS = ("mijf_n", "mpst_nm", "mfet_nm", "mwmf_n", "peak_grip_hypothenar_n", "peak_grip_thenar_n",
+              "contact_time_ms")
+
+
+def _free_racket_values(point):
+    racket, ball = load_racket("lm8-75"), load_ball()
+    k, c = contact_coefficients(ball, 25.0)
+    values = racket_parameters(racket) | {
+        "ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
+        "ball.in_contact": 1.0, "ball.face": 1.0, **friction_parameters(ball), "ball.contact_couple_on_head": 0.0}
+    for r, col in POINTS:
+        values[f"ball.target.{r}_{col}"] = float((r, col) == point)
+        values[f"ball.friction_mu.{r}_{col}"] = friction_coefficient(racket, friction_region((r, col)))
+    return values
+
+
+def test_state_derivatives_agree_at_random_states_of_the_free_racket():
+    lean, reference = model("racket-free-ball"), model(formulation_key("racket-free-ball", "reference"))
+    assert lean.coordinates == reference.coordinates
+    values = _free_racket_values((1, -1))
+    rng = np.random.default_rng(11)
+    inputs = {"ramp.ball_force": 1.0, "gravity.x": 0.0, "gravity.y": -9.81, "gravity.z": 0.0}
+    for _ in range(10):
+        y = rng.normal(scale=0.05, size=2 * lean.n)
+        y[lean.n:] *= 100  # speeds of metres and radians per second
+        rates = []
+        for m in (lean, reference):
+            packed = InputPlan(constants={k: v for k, v in inputs.items() if k in m.inputs}).arrays(
+                list(m.inputs))
+            rates.append(m.derivative(m.parameter_vector(values), y, packed))
+        scale = np.abs(rates[1][lean.n:]).max()
+        np.testing.assert_allclose(rates[0], rates[1], rtol=1e-9, atol=1e-11 * scale)
+
+
+@pytest.mark.parametrize("hold", ["clamped", "handle"])
+@pytest.mark.parametrize("point, angle", [((0, 0), 0.0), ((1, -1), 20.0), ((-1, 1), -15.0)])
+def test_rig_impacts_agree(hold, point, angle):
+    results = [experiments.stringbed_impact("lm8-57", point, 30.0, angle, hold=hold, formulation=f)
+               for f in ("lean", "reference")]
+    for key in RIG_KEYS:
+        assert results[0][key] == pytest.approx(results[1][key], rel=1e-6), key
+
+
+@pytest.mark.parametrize("number", [1, 8, 24, 31, 36])
+def test_trials_agree(number):
+    summaries = [sim.simulate(sim.prepare(number, overrides={"options.formulation": f}, end_ms=20.0),
+                              no_ball_baseline=False).summary for f in ("lean", "reference")]
+    for key in TRIAL_KEYS:
+        assert summaries[0][key] == pytest.approx(summaries[1][key], rel=1e-5), key
