@@ -31,6 +31,12 @@ log = logging.getLogger(__name__)
 QUINTIC_UP, QUINTIC_DOWN, LINEAR_DOWN = 0, 1, 2
 
 
+def columns(frame: pd.DataFrame, names: list[str]) -> np.ndarray:
+    """Named columns of a results frame as one float array (rows x names). Column by column: pandas
+    selects a sub-frame (``frame[names]``) about seven times slower, which was a tenth of a trial."""
+    return np.column_stack([frame[name].to_numpy(dtype=float) for name in names])
+
+
 @dataclass(frozen=True)
 class Ramp:
     """A smooth step between two times: quintic up (0 to 1), quintic down or linear down."""

@@ -31,6 +31,7 @@ import pandas as pd
 
 from backhand.components.stringbed import LISTING_PARTICLE, SPRINGS, layout
 from backhand.errors import InputError
+from backhand.mechanics.model import columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainParameters, chain_state
 from backhand.motion.columns import INDEX
@@ -98,19 +99,15 @@ def _apply(rotation: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.einsum("nij,n...j->n...i", rotation, vectors)
 
 
-def _columns(series: pd.DataFrame, names: list[str]) -> np.ndarray:
-    return series[names].to_numpy(dtype=float)
-
-
 def _racket_parts(run: RunForDrawing, hand_rotation: np.ndarray,
                   hand_com: np.ndarray) -> tuple[dict, np.ndarray, list[str]]:
     """Handle, head outline, strings (N) from the series' handle pose, bends and deflections."""
     s, r = run.series, run.racket
     notes = []
-    handle_point = hand_com + _apply(hand_rotation, _columns(s, [f"handle_point_{i}_m" for i in (1, 2, 3)]))
+    handle_point = hand_com + _apply(hand_rotation, columns(s, [f"handle_point_{i}_m" for i in (1, 2, 3)]))
     angle_columns = [f"racket_handle_angle_{i}_rad" for i in (3, 2, 1)]
     if all(c in s for c in angle_columns):
-        angles = _columns(s, angle_columns)
+        angles = columns(s, angle_columns)
     else:  # results written before the handle's orientation was an output: the grip's fixed orientation
         angles = np.broadcast_to(run.trial.racket_in_hand_orientation_rad, (len(s), 3))
         notes.append("the series has no handle orientation: the racket is drawn at its initial orientation in the hand")
@@ -151,7 +148,7 @@ def _racket_parts(run: RunForDrawing, hand_rotation: np.ndarray,
 def _wobbling_centre(series: pd.DataFrame, segment: str, body, com_from_proximal_m: float) -> np.ndarray:
     """The wobbling mass's centre in N: its proximal end (bone axes, from the bone's origin
     joint) plus its centre offset along the tilted mass's axis 1 (DIRCOS(B, WB, BODY321, Q3, Q5, 0))."""
-    end = _columns(series, [f"{segment}_wobbling_end_{a}_m" for a in "xyz"])
+    end = columns(series, [f"{segment}_wobbling_end_{a}_m" for a in "xyz"])
     yaw = series[f"{segment}_wobbling_angle_3_rad"].to_numpy(dtype=float)
     pitch = series[f"{segment}_wobbling_angle_2_rad"].to_numpy(dtype=float)
     mass_axis_1 = rotations.matrix(yaw, pitch, np.zeros_like(yaw))[:, :, 0]
@@ -192,7 +189,7 @@ def stick_figure(run: RunForDrawing) -> StickFigure:
         notes += racket_notes
         lines["hand"] = np.stack([p["wrist"].position, hand_com, grip], axis=1)  # the hand holds the handle point
     if "ball_position_x_m" in run.series:
-        ball = _columns(run.series, [f"ball_position_{a}_m" for a in "xyz"])
+        ball = columns(run.series, [f"ball_position_{a}_m" for a in "xyz"])
         markers["ball"] = hand_com + _apply(hand.rotation, ball)
     return StickFigure(time_s, lines, markers, run.title, notes)
 

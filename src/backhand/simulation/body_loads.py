@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from backhand.mechanics.model import columns
 from backhand.motion.chain import ChainState
 from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.simulation.setup import Setup
@@ -12,7 +13,7 @@ from backhand.simulation.setup import Setup
 
 def _to_n(body, frame: pd.DataFrame, pattern: str) -> np.ndarray:
     """Columns ``pattern`` (with {} for x, y, z) in body axes, as vectors in N."""
-    local = frame[[pattern.format(a) for a in "xyz"]].to_numpy()
+    local = columns(frame, [pattern.format(a) for a in "xyz"])
     return np.einsum("kij,kj->ki", body.rotation, local)
 
 
@@ -43,7 +44,7 @@ def external_loads(setup: Setup, chain: ChainState, racket: pd.DataFrame | None,
         forces.append(PointForce("hand", _to_n(d, racket, "hand_reaction_force_{}_n"),
                                  offset_m=setup.chain.com_offset("hand"), label="grip"))
         moment = np.einsum("kij,kj->ki", d.rotation,
-                           racket[[f"hand_reaction_moment_{a}_nm" for a in "xyz"]].to_numpy())
+                           columns(racket, [f"hand_reaction_moment_{a}_nm" for a in "xyz"]))
         couples.append(Couple("hand", moment, label="grip moment about the hand's centre"))
     return ExternalLoads(tuple(forces), tuple(couples))
 
@@ -51,6 +52,6 @@ def external_loads(setup: Setup, chain: ChainState, racket: pd.DataFrame | None,
 def humeral_flexion_torque(chain: ChainState, loads: pd.DataFrame) -> np.ndarray:
     """The elbow's net torque about the humeral flexion axis B3 (the axis ABC3 turns about), beside
     the listing's component along the forearm's C3."""
-    along_c = loads[["elbow_torque_supination_nm", "elbow_torque_adduction_nm", "elbow_torque_flexion_nm"]]
-    in_n = np.einsum("kij,kj->ki", chain.bodies["forearm"].rotation, along_c.to_numpy())
+    along_c = columns(loads, ["elbow_torque_supination_nm", "elbow_torque_adduction_nm", "elbow_torque_flexion_nm"])
+    in_n = np.einsum("kij,kj->ki", chain.bodies["forearm"].rotation, along_c)
     return np.einsum("ki,ki->k", in_n, chain.bodies["upper_arm"].axis(3))

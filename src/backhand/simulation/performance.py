@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
+from backhand.mechanics.model import columns
 
 POINT = ("racket_point_x_m", "racket_point_y_m", "racket_point_z_m")
 ANGLES = ("hand_racket_angle_1_rad", "hand_racket_angle_2_rad", "hand_racket_angle_3_rad")
@@ -31,7 +32,7 @@ def racket_kinematics(chain, series: pd.DataFrame) -> pd.DataFrame:
     times = series["time_s"].to_numpy()
     rows = np.flatnonzero(np.isclose(np.round(times / STEP_S) * STEP_S, times, atol=1e-9) & (times <= WINDOW_S + 1e-9))
     hand = chain.bodies["hand"]
-    local = series[[f"handle_point_{i}_m" for i in (1, 2, 3)]].to_numpy()[rows]
+    local = columns(series, [f"handle_point_{i}_m" for i in (1, 2, 3)])[rows]
     point = (chain.points["hand_com"].position[rows] + np.einsum("kij,kj->ki", hand.rotation[rows], local)
              - chain.points["wrist"].position[rows])
     out = {"time_s": np.round(times[rows], 9)}

@@ -205,14 +205,17 @@ def _global_ball_velocity(y: np.ndarray, m, chain: ChainState, t: float,
     rate) where the run's arm departs from the prescribed motion (the torque-driven joints)."""
     from backhand.motion.chain import chain_state
 
-    values, rates, accelerations = chain.inputs
     k = int(round(t / INPUT_DT))
-    values, rates = values[k:k + 1].copy(), rates[k:k + 1].copy()
-    for i, (angle, rate) in (joints or {}).items():
-        values[0, i], rates[0, i] = angle, rate
-    one = chain_state(chain.time[k:k + 1], values, rates, accelerations[k:k + 1], chain.params)
-    hand, com = one.bodies["hand"], one.points["hand_com"]
+    if joints:  # the arm has left the prescribed motion: its state at t, from its own angles
+        values, rates, accelerations = chain.inputs
+        values, rates = values[k:k + 1].copy(), rates[k:k + 1].copy()
+        for i, (angle, rate) in joints.items():
+            values[0, i], rates[0, i] = angle, rate
+        one = chain_state(chain.time[k:k + 1], values, rates, accelerations[k:k + 1], chain.params)
+        hand, com, k = one.bodies["hand"], one.points["hand_com"], 0
+    else:  # the prescribed chain at its own grid time
+        hand, com = chain.bodies["hand"], chain.points["hand_com"]
     i = m.coordinates.index("ball.x")
     r_b, v_b = y[i:i + 3], y[m.n + i:m.n + i + 3]
-    w_b = hand.rotation[0].T @ hand.angular_velocity[0]
-    return com.velocity[0] + hand.rotation[0] @ (v_b + np.cross(w_b, r_b))
+    w_b = hand.rotation[k].T @ hand.angular_velocity[k]
+    return com.velocity[k] + hand.rotation[k] @ (v_b + np.cross(w_b, r_b))

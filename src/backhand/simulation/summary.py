@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
+from backhand.mechanics.model import columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.columns import INDEX
@@ -77,7 +78,7 @@ def _signed_peak(values: np.ndarray) -> float:
 def _peak_twist(setup: Setup, series: pd.DataFrame) -> float:
     """Largest moment of the racket on the hand about the handle's axis (the grip cylinder's)."""
     axis = _grip_rotation(setup.trial)[:, 2]
-    moment = series[[f"hand_reaction_moment_{a}_nm" for a in "xyz"]].to_numpy()
+    moment = columns(series, [f"hand_reaction_moment_{a}_nm" for a in "xyz"])
     return float(np.abs(moment @ axis).max())
 
 
