@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "f311c42a477b27f6"
+SOURCE_HASH = "c0548085a36057c9"
 N_COORDINATES = 5
 N_OUTPUTS = 18
 N_EVENTS = 0

@@ -41,7 +41,7 @@ GRAVITY_INPUTS = ("gravity.x", "gravity.y", "gravity.z")
 # How components hand their loads to Kane's method (the same equations of motion either way):
 # "lean" gives a load only the speeds it does work through (a spring inside the racket head as a
 # generalised force on its string particles, the ball's reaction at the struck point), which cuts
-# the generated racket's operations by a third; "reference" is the formulation of the first two
+# the generated racket's operations by 28 %; "reference" is the formulation of the first two
 # waves (every load a force at its points, projected on every speed), kept as the check.
 FORMULATIONS = ("lean", "reference")
 

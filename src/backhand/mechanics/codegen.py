@@ -3,10 +3,9 @@
 The module is Python source (readable, diffable): the model's three straight-line functions
 (the mass matrix, the forcing and the accelerations solved from them; events; outputs) as numba
 ``cfunc`` functions of raw array addresses (``mechanics.pointers``), which ``mechanics.kernels``
-translates to LLVM instead by default. It is
-kept in the model cache (:mod:`backhand.mechanics.cache`) under a key that hashes every source
-shaping it (the assembly code, the components, this printer, the calling convention) and the
-sympy and numba versions.
+translates to LLVM instead by default. It is kept in the model cache
+(:mod:`backhand.mechanics.cache`) under a key that hashes every source shaping it (the assembly
+code, the components, this printer, the calling convention) and the sympy and numba versions.
 The models a first run needs ship their generated source with the package
 (``backhand/generated``, regenerated and compared by a test); the others are derived on
 first use in a child process with a fixed hash seed, so that two builds of one source agree to
