@@ -5,12 +5,11 @@ round-off at any state, and every rig and trial to within the integration tolera
 import numpy as np
 import pytest
 
-from backhand.components.stringbed import POINTS, friction_region
 from backhand.mechanics.model import InputPlan
 from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
-from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball
-from backhand.parameters.racket import friction_coefficient, load_racket, racket_parameters
+from backhand.parameters.ball import load_ball
+from backhand.parameters.racket import load_racket
 from backhand.simulation import experiments
 from backhand.simulation import trial as sim
 
@@ -19,22 +18,10 @@ TRIAL_KEYS = ("mijf_n", "mpst_nm", "mfet_nm", "mwmf_n", "peak_grip_hypothenar_n"
               "contact_time_ms")
 
 
-def _free_racket_values(point):
-    racket, ball = load_racket("lm8-75"), load_ball()
-    k, c = contact_coefficients(ball, 25.0)
-    values = racket_parameters(racket) | {
-        "ball.mass_kg": ball["mass_kg"], "ball.contact_stiffness_n_m": k, "ball.contact_damping_ns_m": c,
-        "ball.in_contact": 1.0, "ball.face": 1.0, **friction_parameters(ball), "ball.contact_couple_on_head": 0.0}
-    for r, col in POINTS:
-        values[f"ball.target.{r}_{col}"] = float((r, col) == point)
-        values[f"ball.friction_mu.{r}_{col}"] = friction_coefficient(racket, friction_region((r, col)))
-    return values
-
-
 def test_state_derivatives_agree_at_random_states_of_the_free_racket():
     lean, reference = model("racket-free-ball"), model(formulation_key("racket-free-ball", "reference"))
     assert lean.coordinates == reference.coordinates
-    values = _free_racket_values((1, -1))
+    values = experiments.racket_values(load_racket("lm8-75"), (1, -1)) | experiments._ball_values(load_ball(), 25.0)[0]
     rng = np.random.default_rng(11)
     inputs = {"ramp.ball_force": 1.0, "gravity.x": 0.0, "gravity.y": -9.81, "gravity.z": 0.0}
     for _ in range(10):
@@ -64,3 +51,10 @@ def test_trials_agree(number):
                               no_ball_baseline=False).summary for f in ("lean", "reference")]
     for key in TRIAL_KEYS:
         assert summaries[0][key] == pytest.approx(summaries[1][key], rel=1e-5), key
+
+
+def test_an_unknown_formulation_is_refused():
+    from backhand.errors import InputError
+
+    with pytest.raises(InputError, match="formulation"):
+        experiments.prepare_stringbed_impact("lm8-57", (0, 0), 30.0, formulation="refrence")

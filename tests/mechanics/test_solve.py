@@ -60,8 +60,8 @@ def test_the_order_creates_no_fill_on_the_racket_pattern():
     factors = [line for line in solve_lines(20, entries) if line.split("=")[0].strip().startswith("chol_")]
     # No fill: the factor has a nonzero exactly where the matrix has one off the diagonal.
     assert len(factors) == sum(1 for i, j in entries if i != j)
-    natural = [line for line in _natural_order_factors(entries)]
-    assert len(natural) > len(factors)  # while eliminating the frame first would fill the particles' block
+    # while eliminating the frame first (the listed order) would fill the particles' block
+    assert len(_natural_order_factors(entries)) > len(factors)
 
 
 def _natural_order_factors(entries):

@@ -16,6 +16,7 @@ import pandas as pd
 from backhand.components.frame import frame_parameters
 from backhand.components.stringbed import POINTS, friction_region
 from backhand.errors import InputError
+from backhand.mechanics.assembly import FORMULATIONS
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, Solution, solve, solve_batch
 from backhand.models.backhand import formulation_key
@@ -189,6 +190,9 @@ def prepare_stringbed_impact(racket_name: str, point: tuple[int, int], speed: fl
         raise InputError("--plane", f"unknown plane {plane!r}", "choose longitudinal or lateral")
     if hold not in ("clamped", "handle"):
         raise InputError("--hold", f"unknown hold {hold!r}", "choose clamped or handle")
+    if formulation not in FORMULATIONS:
+        raise InputError("formulation", f"unknown formulation {formulation!r}",
+                         f"choose one of {', '.join(FORMULATIONS)}")
     racket_overrides, ball_overrides = split_overrides(overrides)
     racket = load_racket(racket_name, racket_overrides)
     ball = load_ball(ball_name, ball_overrides)

@@ -85,8 +85,9 @@ def _no_ball(setup: Setup) -> Setup:
 def load_models(setup: Setup) -> None:
     """Load (and on a first run compile) the models a run of this setup needs, before any thread."""
     formulation = setup.options["options.formulation"]
-    keys = [formulation_key("backhand-racket", formulation), "backhand-wobbling-mass"]  # the racket's also sets up the
-    if setup.parameters["options.arm"] == "torque-driven":                               # distal arm
+    # (the racket's model also sets up the distal arm's)
+    keys = [formulation_key("backhand-racket", formulation), "backhand-wobbling-mass"]
+    if setup.parameters["options.arm"] == "torque-driven":
         keys.insert(0, formulation_key(distal_arm_key(free_joints(setup)), formulation))
     compile_assemblies({key: FACTORIES[key] for key in keys})  # the integrator compiles meanwhile
 
