@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from backhand import InputError
-from backhand.mechanics.model import InputPlan
+from backhand.mechanics.model import InputPlan, results_frame
 from backhand.mechanics.problem import solve, solve_batch
 from backhand.simulation import experiments
 
@@ -63,3 +63,16 @@ def test_compiled_and_reference_backends_agree_on_the_plate_and_the_stringbed(im
     assert fast.phases[0].event == slow.phases[0].event
     assert fast.t_final == pytest.approx(slow.t_final, rel=1e-5)
     assert np.allclose(fast.final_state, slow.final_state, rtol=1e-4, atol=1e-7)
+
+
+def test_output_columns_are_the_output_frame(impact):
+    """Both phases of an impact (contact, then the ball in flight): the name -> array results a run
+    passes inside the package hold the frame's numbers, and results_frame rebuilds the frame."""
+    solution = solve(impact.problem)
+    frame, arrays = solution.outputs(grid_only=True), solution.output_columns(grid_only=True)
+    assert list(arrays) == list(frame.columns)
+    for name, values in arrays.items():
+        np.testing.assert_array_equal(values, frame[name].to_numpy(), err_msg=name)
+    rebuilt = results_frame(arrays)
+    assert list(rebuilt.columns) == list(frame.columns)
+    np.testing.assert_array_equal(rebuilt.to_numpy(), frame.to_numpy())

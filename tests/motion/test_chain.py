@@ -83,3 +83,20 @@ def test_bad_shapes_and_parameters_are_refused():
         ChainParameters.listing(upper_arm_length_m=-0.3)
     assert err.value.field == "chain.upper_arm_length_m"
     assert ChainParameters.listing_names()["upper_arm_length_m"] == "L4"
+
+
+def test_a_state_at_some_of_its_samples_is_the_state_computed_there():
+    t = np.linspace(0.0, 1.0, 41)
+    rows = np.arange(0, 41, 4)
+    part, direct = _state(t).at(rows), _state(t[rows])
+    np.testing.assert_array_equal(part.time, t[rows])
+    for name, body in direct.bodies.items():
+        for field in ("rotation", "angular_velocity", "angular_acceleration"):
+            np.testing.assert_allclose(getattr(part.bodies[name], field), getattr(body, field), rtol=1e-13,
+                                       atol=1e-13, err_msg=f"{name}.{field}")
+    for name, point in direct.points.items():
+        for field in ("position", "velocity", "acceleration"):
+            np.testing.assert_allclose(getattr(part.points[name], field), getattr(point, field), rtol=1e-13,
+                                       atol=1e-13, err_msg=f"{name}.{field}")
+    for a, b in zip(part.inputs, direct.inputs, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)

@@ -90,7 +90,7 @@ def test_the_applied_joint_torques_are_the_generalised_torques_of_the_motion():
     fine = sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s), setup.chain)
     out = run_distal(setup, fine)
     series = out["series"]
-    chain = run_motion(fine, series, out["joints"], series["time_s"].to_numpy())
+    chain = run_motion(fine, series, out["joints"], series["time_s"])
     upper = run_wobbling(setup, fine, "upper_arm")
     loads = external_loads(setup, chain, series, upper, series)
     reactions = joint_reactions(chain, chain.params, loads.resolve(chain))
@@ -101,7 +101,7 @@ def test_the_applied_joint_torques_are_the_generalised_torques_of_the_motion():
         "wrist_ulnar_deviation": np.einsum("ki,ki->k", reactions["wrist"][1], hand.axis(2)),
     }
     for joint, torque in generalised.items():
-        applied = series[f"arm_{joint}_torque_nm"].to_numpy()
+        applied = series[f"arm_{joint}_torque_nm"]
         scale = np.abs(applied).max()
         assert scale > 0.5
         np.testing.assert_allclose(torque, applied, atol=0.02 * scale, err_msg=joint)

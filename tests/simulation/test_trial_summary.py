@@ -77,3 +77,15 @@ def test_thesis_signs_flip_only_the_pronation_supination_torques(run36):
 
     with pytest.raises(InputError, match="signs"):
         sim.in_sign_convention(run36.summary, "anatomical")
+
+
+def test_the_output_grid_chain_taken_from_the_fine_grid_is_the_chain_computed_there(run36, monkeypatch):
+    """The output samples lie on every tenth row of the integrator's input grid, so a run takes the
+    chain there from the fine grid's: the series equal a run that computes it at the samples."""
+    assert sim.grid_rows(run36.series["time_s"].to_numpy()) is not None
+    assert sim.grid_rows(np.array([0.0, 0.37e-3])) is None
+    monkeypatch.setattr(sim, "grid_rows", lambda times: None)
+    direct = sim.simulate_trial(36)
+    for column in run36.series.columns:
+        a, b = run36.series[column].to_numpy(), direct.series[column].to_numpy()
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * max(np.abs(b).max(), 1.0), err_msg=column)

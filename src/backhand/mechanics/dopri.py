@@ -272,15 +272,19 @@ def evaluate_outputs(model, times, states, p, input_kind, input_index, ramps, ta
 
 
 @njit(cache=True, error_model="numpy")
-def evaluate_derivative(model, t, y, p, input_kind, input_index, ramps, table_t0, table_dt, table):
-    """The state derivative at one point (for linearisation and static solves)."""
-    n = y.shape[0]
+def evaluate_derivatives(model, times, states, parameters, input_kind, input_index, ramps, table_t0, table_dt,
+                         table):
+    """The state derivative at many points in one call (point k: ``times[k]``, ``states[k]``,
+    ``parameters[k]``), for linearisation and static solves: numba's typing of the arguments costs
+    some 0.25 ms a call from Python, more than a hundred derivatives."""
+    k_points, n = states.shape
+    out = np.empty((k_points, n))
     x = np.zeros(input_kind.shape[0])
-    dy = np.empty(n)
     mass, accel = np.zeros((n // 2, n // 2)), np.empty(n // 2)
-    evaluate_inputs(t, input_kind, input_index, ramps, table_t0, table_dt, table, x)
-    model_rhs(model, t, np.ascontiguousarray(y), p, x, dy, mass, accel)
-    return dy
+    for k in range(k_points):
+        evaluate_inputs(times[k], input_kind, input_index, ramps, table_t0, table_dt, table, x)
+        model_rhs(model, times[k], states[k], parameters[k], x, out[k], mass, accel)
+    return out
 
 
 @njit(cache=True, error_model="numpy")

@@ -31,10 +31,21 @@ log = logging.getLogger(__name__)
 QUINTIC_UP, QUINTIC_DOWN, LINEAR_DOWN = 0, 1, 2
 
 
-def columns(frame: pd.DataFrame, names: list[str]) -> np.ndarray:
-    """Named columns of a results frame as one float array (rows x names). Column by column: pandas
-    selects a sub-frame (``frame[names]``) about seven times slower, which was a tenth of a trial."""
-    return np.column_stack([frame[name].to_numpy(dtype=float) for name in names])
+# A run's results inside the package: name -> (samples,) float array (a DataFrame reads the same).
+Columns = Mapping[str, np.ndarray]
+
+
+def columns(frame: Columns | pd.DataFrame, names: list[str]) -> np.ndarray:
+    """Named columns of a results frame, or of a name -> array mapping, as one float array (rows x
+    names). Column by column: pandas selects a sub-frame (``frame[names]``) about seven times slower."""
+    return np.column_stack([np.asarray(frame[name], dtype=float) for name in names])
+
+
+def results_frame(columns: Columns) -> pd.DataFrame:
+    """A results frame from name -> (rows,) float array. Inside a run results pass as such
+    mappings: pandas reads one column in about 40 us and builds a frame from a mapping of a
+    hundred columns in about a millisecond, from one two-dimensional array in a tenth of that."""
+    return pd.DataFrame(np.column_stack(list(columns.values())), columns=list(columns))
 
 
 @dataclass(frozen=True)
@@ -141,8 +152,17 @@ class Model:
 
     def derivative(self, p: np.ndarray, y: np.ndarray, inputs: tuple, t: float = 0.0) -> np.ndarray:
         """The state derivative at one point; ``inputs`` are packed (``InputPlan.arrays``)."""
-        return self.integrator.evaluate_derivative(self.functions, float(t), np.asarray(y, float),
-                                                   np.ascontiguousarray(p, float), *inputs)
+        return self.derivatives(np.asarray(p, float)[None, :], np.asarray(y, float)[None, :], inputs, t)[0]
+
+    def derivatives(self, p: np.ndarray, y: np.ndarray, inputs: tuple, t=0.0) -> np.ndarray:
+        """The state derivative at many points, (points x states), in one compiled call: ``p``
+        (points x parameters), ``y`` (points x states) and ``t`` (points) broadcast against each other."""
+        p, y, t = np.atleast_2d(np.asarray(p, float)), np.atleast_2d(np.asarray(y, float)), np.asarray(t, float)
+        k = max(len(p), len(y), t.size)
+        times = np.ascontiguousarray(np.broadcast_to(t.reshape(-1), (k,)))
+        states = np.ascontiguousarray(np.broadcast_to(y, (k, y.shape[1])))
+        parameters = np.ascontiguousarray(np.broadcast_to(p, (k, p.shape[1])))
+        return self.integrator.evaluate_derivatives(self.functions, times, states, parameters, *inputs)
 
     def integrate(self, y0: np.ndarray, t0: float, t_end: float, p: np.ndarray, inputs: tuple, *settings):
         """One integration by the compiled integrator (``dopri.integrate``'s arguments after the
@@ -150,10 +170,14 @@ class Model:
         return self.integrator.integrate(self.functions, np.ascontiguousarray(y0, float), t0, t_end,
                                          np.ascontiguousarray(p, float), *inputs, *settings)
 
+    def output_values(self, times: np.ndarray, states: np.ndarray, p: np.ndarray, inputs: tuple) -> np.ndarray:
+        """The named outputs at each state, (samples x outputs)."""
+        return self.integrator.evaluate_outputs(self.functions, np.asarray(times, float),
+                                                np.ascontiguousarray(states), np.ascontiguousarray(p, float),
+                                                *inputs, len(self.outputs))
+
     def output_frame(self, times: np.ndarray, states: np.ndarray, p: np.ndarray, inputs: tuple) -> pd.DataFrame:
-        values = self.integrator.evaluate_outputs(self.functions, np.asarray(times, float),
-                                                  np.ascontiguousarray(states), np.ascontiguousarray(p, float),
-                                                  *inputs, len(self.outputs))
+        values = self.output_values(times, states, p, inputs)
         # Units are in the column names and in Model.output_units; no DataFrame.attrs, which
         # pandas deep-copies on every operation.
         return pd.DataFrame(np.column_stack([times, values]), columns=["time_s", *self.outputs])
@@ -243,7 +267,7 @@ def _functions(key: str, factory: Callable[[], Assembly], full_key: str):
 
 
 # The integrator's compiled entry points, in the order every process loads them.
-ENTRY_POINTS = ("integrate", "evaluate_derivative", "evaluate_outputs")
+ENTRY_POINTS = ("integrate", "evaluate_derivatives", "evaluate_outputs")
 _INTEGRATOR: list = []
 _COMPILE_GUARD = threading.RLock()
 
@@ -256,7 +280,7 @@ def integrator():
     Entry points share callees (``model_rhs``, ``solve_spd``, ...), compiled into each caller's
     library, and the code an entry point runs depends on what the process compiled or loaded
     before it: copies optimised inside different callers differ in the last bits. Measured on
-    trial 36: ``evaluate_derivative`` gave other last digits once ``integrate`` was loaded, and
+    trial 36: the one-point derivative gave other last digits once ``integrate`` was loaded, and
     both gave others again when compiled in the process that ran them, so the initial grip
     forces, and from them every peak load, differed in the 13th digit between the first run after a
     compile, a later run and a Dask worker. Compiling only in children and loading in one order
@@ -305,8 +329,8 @@ def _call(module, entry: str) -> None:
     if entry == "integrate":
         module.integrate(null, y, 0.0, 1e-9, p, *packed, 1e-6, 1e-6, 1e-9, 1e-9, 1.0, 0.0,
                          np.zeros(1, dtype=np.bool_), 0)
-    elif entry == "evaluate_derivative":
-        module.evaluate_derivative(null, 0.0, y, p, *packed)
+    elif entry == "evaluate_derivatives":
+        module.evaluate_derivatives(null, np.zeros(1), y[None, :], p[None, :], *packed)
     else:
         module.evaluate_outputs(null, np.zeros(1), y[None, :], p, *packed, 0)
 

@@ -166,15 +166,26 @@ class Solution:
 
     def outputs(self, grid_only: bool = False) -> pd.DataFrame:
         """The model's named outputs at the samples (each phase with its own parameters)."""
-        frames = []
+        table = self._output_table(grid_only)
+        return pd.DataFrame(table, columns=["time_s", *self.problem.model.outputs])
+
+    def output_columns(self, grid_only: bool = False) -> dict[str, np.ndarray]:
+        """:meth:`outputs` as name -> array (``time_s`` first), without pandas (``model.results_frame``)."""
+        table = np.asfortranarray(self._output_table(grid_only))  # each column contiguous
+        return dict(zip(["time_s", *self.problem.model.outputs], table.T, strict=True))
+
+    def _output_table(self, grid_only: bool) -> np.ndarray:
         model, plan = self.problem.model, self.problem.packed_inputs
+        parts = []
         for k, phase in enumerate(self.phases):
             rows = self.sample_phase == k
             if grid_only:
                 rows &= self.on_grid
             if rows.any():
-                frames.append(model.output_frame(self.times[rows], self.states[rows], phase.parameters, plan))
-        return pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
+                times = self.times[rows]
+                parts.append(np.column_stack([times, model.output_values(times, self.states[rows],
+                                                                         phase.parameters, plan)]))
+        return np.vstack(parts)
 
 
 def solve(problem: Problem, backend: str = "compiled") -> Solution:

@@ -187,6 +187,18 @@ class ChainState:
     def __len__(self) -> int:
         return len(self.time)
 
+    def at(self, rows: np.ndarray, time: np.ndarray | None = None) -> ChainState:
+        """The state at some of its samples (``rows``: their numbers), labelled ``time`` if given
+        (the same instants on another grid's rounding)."""
+        def point(p: PointKinematics) -> PointKinematics:
+            return PointKinematics(p.position[rows], p.velocity[rows], p.acceleration[rows])
+
+        bodies = {name: BodyKinematics(b.rotation[rows], b.angular_velocity[rows], b.angular_acceleration[rows],
+                                       point(b.origin)) for name, b in self.bodies.items()}
+        return ChainState(self.time[rows] if time is None else np.asarray(time, dtype=float), bodies,
+                          {name: point(p) for name, p in self.points.items()},
+                          tuple(a[rows] for a in self.inputs), self.params)
+
 
 def _as_inputs(time, values, rates, accelerations):
     t = np.atleast_1d(np.asarray(time, dtype=float))

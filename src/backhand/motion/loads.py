@@ -54,6 +54,16 @@ def joint_loads(state: ChainState, params: ChainParameters | None = None,
     ``params`` supplies masses and inertias (default: the ones the state was computed with); its
     lengths must be the state's. ``external``: forces and couples on the bones (see
     :mod:`backhand.motion.external` for the sign convention)."""
+    raw = joint_load_columns(state, params, external, method=method)
+    frame = pd.DataFrame(np.column_stack(list(raw.values())), columns=list(raw),
+                         index=pd.Index(state.time, name="time_s"))
+    frame.attrs["method"] = method
+    return frame
+
+
+def joint_load_columns(state: ChainState, params: ChainParameters | None = None,
+                       external: ExternalLoads | None = None, *, method: str = "kane") -> dict[str, np.ndarray]:
+    """:func:`joint_loads` as column name -> (samples,) array, in :data:`COLUMNS` order."""
     params = params or state.params
     if params.geometry() != state.params.geometry():
         raise InputError("params", "segment lengths differ from those the chain state was computed with",
@@ -67,10 +77,7 @@ def joint_loads(state: ChainState, params: ChainParameters | None = None,
         raw = _from_reactions(state, newton_euler.joint_reactions(state, params, loads))
     for joint in ("elbow", "wrist"):
         raw[f"{joint}_force_n"] = np.sqrt(sum(raw[f"{joint}_force_{a}_n"] ** 2 for a in "xyz"))
-    index = pd.Index(state.time, name="time_s")
-    frame = pd.DataFrame({name: raw[name] for name, _ in COLUMNS}, index=index)
-    frame.attrs["method"] = method
-    return frame
+    return {name: np.asarray(raw[name], dtype=float) for name, _ in COLUMNS}
 
 
 def _from_reactions(state: ChainState, reactions) -> dict[str, np.ndarray]:

@@ -22,12 +22,11 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from backhand.components.arm import JOINTS, ArmJoint
 from backhand.components.torque_generator import NINE
 from backhand.errors import InputError
-from backhand.mechanics.model import InputPlan
+from backhand.mechanics.model import Columns, InputPlan
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models import rigs
 from backhand.models.backhand import distal_arm_key, formulation_key, model
@@ -146,20 +145,23 @@ def required_torques(problem: Problem, joints: tuple[ArmJoint, ...], states: np.
     m = problem.model
     rows = [m.n + m.coordinates.index(f"arm.{j.angle}") for j in joints]
     names = [f"arm.{j.angle}.applied_torque_nm" for j in joints]
-    probes = [problem.parameters] + [problem.with_parameters({name: 1.0}).parameters for name in names]
-    out = np.empty((len(times), len(joints)))
-    for k, (t, y) in enumerate(zip(times, states, strict=True)):
-        base, *probed = (m.derivative(p, y, problem.packed_inputs, t)[rows] for p in probes)
-        gain = np.column_stack([d - base for d in probed])
-        out[k] = np.linalg.solve(gain, accelerations[k] - base)
-    return out
+    probes = np.array([problem.parameters] + [problem.with_parameters({name: 1.0}).parameters for name in names])
+    n_probes = len(probes)
+    # every state with every probe, in one call: point k * n_probes + j is state k with probe j
+    derivatives = m.derivatives(np.tile(probes, (len(times), 1)), np.repeat(states, n_probes, axis=0),
+                                problem.packed_inputs, np.repeat(times, n_probes))
+    accel = derivatives[:, rows].reshape(len(times), n_probes, len(joints))
+    base = accel[:, 0, :]
+    gain = np.transpose(accel[:, 1:, :] - base[:, None, :], (0, 2, 1))  # (k, accelerations, torques)
+    return np.linalg.solve(gain, (accelerations - base)[..., None])[..., 0]
 
 
 def generator_torques(problem: Problem, joints: tuple[ArmJoint, ...], states: np.ndarray,
                       times: np.ndarray) -> dict[str, np.ndarray]:
     """Each generator's torque at full activation at the given states (the model's own outputs)."""
-    frame = problem.model.output_frame(times, states, problem.parameters, problem.packed_inputs)
-    return {f"{j.angle}.{mv}": frame[f"arm_{j.angle}_max_{mv}_torque_nm"].to_numpy() for j in joints
+    m = problem.model
+    values = m.output_values(times, states, problem.parameters, problem.packed_inputs)
+    return {f"{j.angle}.{mv}": values[:, m.outputs.index(f"arm_{j.angle}_max_{mv}_torque_nm")] for j in joints
             for mv in j.generators()}
 
 
@@ -289,7 +291,7 @@ def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled") -> di
     plan = replace(distal.problem.inputs, columns=distal.columns | columns)
     problem = replace(distal.problem, inputs=plan)
     solution = solve(problem, backend)
-    series = solution.outputs(grid_only=True)
+    series = solution.output_columns(grid_only=True)
     contact_end = solution.event_time(distal.event)
     separation = None
     if contact_end is not None:
@@ -307,7 +309,7 @@ def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled") -> di
             "warnings": warnings}
 
 
-def run_motion(chain: ChainState, series: pd.DataFrame, joints: tuple[ArmJoint, ...], samples: np.ndarray
+def run_motion(chain: ChainState, series: Columns, joints: tuple[ArmJoint, ...], samples: np.ndarray
                ) -> ChainState:
     """The chain at ``samples`` with the free joints' angles, rates and accelerations from the run."""
     k = np.rint(samples / INPUT_DT).astype(int)
@@ -315,5 +317,5 @@ def run_motion(chain: ChainState, series: pd.DataFrame, joints: tuple[ArmJoint, 
     for joint in joints:
         i = INDEX[joint.angle]
         for array, suffix in zip(out, ("rad", "rate_rad_s", "acceleration_rad_s2"), strict=True):
-            array[:, i] = series[f"arm_{joint.angle}_{suffix}"].to_numpy()
+            array[:, i] = series[f"arm_{joint.angle}_{suffix}"]
     return chain_state(samples, *out, chain.params)

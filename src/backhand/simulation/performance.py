@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
-from backhand.mechanics.model import columns
+from backhand.mechanics.model import Columns, columns
 
 POINT = ("racket_point_x_m", "racket_point_y_m", "racket_point_z_m")
 ANGLES = ("hand_racket_angle_1_rad", "hand_racket_angle_2_rad", "hand_racket_angle_3_rad")
@@ -26,10 +26,10 @@ COLUMNS = ("time_s", *POINT, *ANGLES)
 STEP_S, WINDOW_S = 1e-3, 0.05  # 4.5.2: every ms for 50 ms
 
 
-def racket_kinematics(chain, series: pd.DataFrame) -> pd.DataFrame:
+def racket_kinematics(chain, series: Columns | pd.DataFrame) -> pd.DataFrame:
     """The run's racket relative to the hand at its samples on the 1 ms grid (``chain``: the
     chain state at the series' samples)."""
-    times = series["time_s"].to_numpy()
+    times = np.asarray(series["time_s"])
     rows = np.flatnonzero(np.isclose(np.round(times / STEP_S) * STEP_S, times, atol=1e-9) & (times <= WINDOW_S + 1e-9))
     hand = chain.bodies["hand"]
     local = columns(series, [f"handle_point_{i}_m" for i in (1, 2, 3)])[rows]
@@ -40,7 +40,7 @@ def racket_kinematics(chain, series: pd.DataFrame) -> pd.DataFrame:
     # angle 1 is the first rotation of the 3-2-1 sequence (about the hand's axis 3), as the listing's Q20
     for name, source in zip(ANGLES, ("racket_handle_angle_3_rad", "racket_handle_angle_2_rad",
                                      "racket_handle_angle_1_rad"), strict=True):
-        out[name] = series[source].to_numpy()[rows]
+        out[name] = np.asarray(series[source])[rows]
     return pd.DataFrame(out)
 
 

@@ -122,12 +122,9 @@ def solve_initial_grip_forces(problem: Problem) -> dict[str, float]:
     forces act along one line."""
     m = problem.model
     rows = [m.n + m.coordinates.index(c) for c in HANDLE_COORDINATES]
-    base = m.derivative(problem.parameters, problem.initial_state, problem.packed_inputs)[rows]
-    columns = []
-    for name in INITIAL_FORCES:
-        probe = problem.with_parameters({name: 1.0})
-        columns.append(m.derivative(probe.parameters, probe.initial_state, probe.packed_inputs)[rows] - base)
-    solution, *_ = np.linalg.lstsq(np.array(columns).T, -base, rcond=None)
+    probes = [problem.parameters] + [problem.with_parameters({name: 1.0}).parameters for name in INITIAL_FORCES]
+    base, *probed = m.derivatives(np.array(probes), problem.initial_state, problem.packed_inputs)[:, rows]
+    solution, *_ = np.linalg.lstsq(np.array(probed).T - base[:, None], -base, rcond=None)
     return dict(zip(INITIAL_FORCES, solution.tolist(), strict=True))
 
 
@@ -188,7 +185,7 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
 def run_racket(setup: Setup, chain: ChainState, backend: str = "compiled") -> dict[str, Any]:
     racket = racket_problem(setup, chain)
     solution = solve(racket.problem, backend)
-    series = solution.outputs(grid_only=True)
+    series = solution.output_columns(grid_only=True)
     contact_end = solution.event_time(racket.event)
     separation = None
     if contact_end is not None:

@@ -49,6 +49,12 @@ def time_grid(end_s: float) -> np.ndarray:
     return np.arange(0.0, end_s + 5 * INPUT_DT, INPUT_DT)
 
 
+def grid_rows(times: np.ndarray) -> np.ndarray | None:
+    """The rows of :func:`time_grid` at ``times``, or None where some of them fall between rows."""
+    rows = np.rint(np.asarray(times, dtype=float) / INPUT_DT).astype(int)
+    return rows if np.allclose(rows * INPUT_DT, times, rtol=0.0, atol=1e-12) else None
+
+
 def base_inputs(body, origin, gravity_m_s2: float) -> dict[str, np.ndarray]:
     """Moving-base inputs for a prescribed body: its angular velocity and origin velocity in body
     components, their time derivatives, and gravity in body components."""

@@ -6,10 +6,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pandas as pd
 from scipy.spatial.transform import Rotation
 
-from backhand.mechanics.model import columns
+from backhand.mechanics.model import Columns, columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.columns import INDEX
@@ -20,14 +19,14 @@ from backhand.simulation.setup import Setup
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 
 
-def strength_summary(chain: ChainState, series: pd.DataFrame, warnings: list[str],
+def strength_summary(chain: ChainState, series: Columns, warnings: list[str],
                      preset: str | None = None) -> dict[str, Any]:
     """``torque_limit_violations``: every checked joint movement's peak torque ratio (6.2.5)
     against the strength ``preset`` (the player's; default the thesis subject's)."""
     values, rates, _ = chain.inputs
     angles = {name: values[:, i] for name, i in INDEX.items()}
     speeds = {name: rates[:, i] for name, i in INDEX.items()}
-    entries, notes = strength_check(series["time_s"].to_numpy(), angles, speeds, series, preset)
+    entries, notes = strength_check(np.asarray(series["time_s"]), angles, speeds, series, preset)
     warnings.extend(notes)
     exceeded = [f"{e['joint']} {e['movement']}" for e in entries if e["exceeds"]]
     return {"torque_limit_violations": entries, "torque_limits_exceeded": exceeded}
@@ -44,16 +43,16 @@ IMPACT_MEASURES = {  # summary key -> (no-ball series column, how its peak is ta
 }
 
 
-def impact_separation(summary: dict[str, Any], no_ball: pd.DataFrame) -> dict[str, float]:
+def impact_separation(summary: dict[str, Any], no_ball: Columns) -> dict[str, float]:
     """The swing's own peaks (``no_ball_*``: the same run without the ball) and what the impact adds
     (``impact_increment_*``: the with-ball value minus the no-ball one). For the signed peaks (MFET,
     MPST) ``impact_increment_magnitude_*`` also compares magnitudes, since the two peaks can have
     opposite signs."""
     out = {}
     for key, (column, kind) in IMPACT_MEASURES.items():
-        values = no_ball[column].to_numpy()
+        values = np.asarray(no_ball[column])
         peak = {"max": lambda v: float(v.max()), "signed": _signed_peak,
-                "mean": lambda v: time_average(no_ball["time_s"].to_numpy(), v)}[kind](values)
+                "mean": lambda v: time_average(np.asarray(no_ball["time_s"]), v)}[kind](values)
         out[f"no_ball_{key}"] = peak
         out[f"impact_increment_{key}"] = summary[key] - peak
         if kind == "signed":
@@ -75,33 +74,33 @@ def _signed_peak(values: np.ndarray) -> float:
     return float(values[int(np.argmax(np.abs(values)))])
 
 
-def _peak_twist(setup: Setup, series: pd.DataFrame) -> float:
+def _peak_twist(setup: Setup, series: Columns) -> float:
     """Largest moment of the racket on the hand about the handle's axis (the grip cylinder's)."""
     axis = _grip_rotation(setup.trial)[:, 2]
     moment = columns(series, [f"hand_reaction_moment_{a}_nm" for a in "xyz"])
     return float(np.abs(moment @ axis).max())
 
 
-def loading_summary(setup: Setup, series: pd.DataFrame, racket_out: dict) -> dict[str, Any]:
+def loading_summary(setup: Setup, series: Columns, racket_out: dict) -> dict[str, Any]:
     summary = {
         "trial": setup.trial.number, "trial_name": setup.trial.name, "bundled_trial": setup.trial.bundled,
         "reconstructed": setup.trial.reconstructed, "racket": setup.racket.name,
         "point": f"{setup.point[0]},{setup.point[1]}",
         "impact_mm": setup.impact.place_mm,
-        "mfet_nm": _signed_peak(series["elbow_torque_flexion_nm"].to_numpy()),
-        "mpst_nm": _signed_peak(series["elbow_torque_supination_nm"].to_numpy()),
+        "mfet_nm": _signed_peak(np.asarray(series["elbow_torque_flexion_nm"])),
+        "mpst_nm": _signed_peak(np.asarray(series["elbow_torque_supination_nm"])),
         "mijf_n": float(series["elbow_force_n"].max()),
-        "mfet_humeral_nm": _signed_peak(series["elbow_torque_humeral_flexion_nm"].to_numpy()),
-        "mwmf_n": _signed_peak(series["forearm_wobbling_proximal_spring_n"].to_numpy()),
+        "mfet_humeral_nm": _signed_peak(np.asarray(series["elbow_torque_humeral_flexion_nm"])),
+        "mwmf_n": _signed_peak(np.asarray(series["forearm_wobbling_proximal_spring_n"])),
         "peak_wrist_force_n": float(series["wrist_force_n"].max()),
     }
     # The impact phase alone (the thesis's peaks come some 7 ms after impact, 6.2.5): later
     # peaks belong to the follow-through of the (reconstructed) arm motion.
-    early = series["time_s"].to_numpy() <= IMPACT_WINDOW_S + 1e-12
+    early = np.asarray(series["time_s"]) <= IMPACT_WINDOW_S + 1e-12
     summary.update({
-        "mfet_first_15ms_nm": _signed_peak(series["elbow_torque_flexion_nm"].to_numpy()[early]),
-        "mpst_first_15ms_nm": _signed_peak(series["elbow_torque_supination_nm"].to_numpy()[early]),
-        "mijf_first_15ms_n": float(series["elbow_force_n"].to_numpy()[early].max()),
+        "mfet_first_15ms_nm": _signed_peak(np.asarray(series["elbow_torque_flexion_nm"])[early]),
+        "mpst_first_15ms_nm": _signed_peak(np.asarray(series["elbow_torque_supination_nm"])[early]),
+        "mijf_first_15ms_n": float(np.asarray(series["elbow_force_n"])[early].max()),
     })
     warnings = trial_warnings(setup.trial)
     summary["borrowed"] = setup.trial.borrowed
@@ -154,25 +153,25 @@ def distal_angles(chain: ChainState) -> dict[str, np.ndarray]:
     return out | {f"{name}_rate_rad_s": rates[:, INDEX[name]] for name in DISTAL_ANGLES}
 
 
-def racket_rotation_in_hand(series: pd.DataFrame, window_s: float) -> np.ndarray:
+def racket_rotation_in_hand(series: Columns, window_s: float) -> np.ndarray:
     """The handle's rotation about its own long axis (E3 at impact) since impact, in the hand (rad),
     over the window: the twist part of the handle's rotation relative to the hand."""
-    early = series["time_s"].to_numpy() <= window_s + 1e-12
-    angles = series.loc[early, [f"racket_handle_angle_{i}_rad" for i in (3, 2, 1)]].to_numpy()
+    early = np.asarray(series["time_s"]) <= window_s + 1e-12
+    angles = columns(series, [f"racket_handle_angle_{i}_rad" for i in (3, 2, 1)])[early]
     orientation = rotations.matrix(angles[:, 0], angles[:, 1], angles[:, 2])
     turned = Rotation.from_matrix(orientation @ orientation[0].T).as_quat()  # x, y, z, w; in hand axes
     axis = orientation[0][:, 2]
     return 2 * np.arctan2(turned[:, :3] @ axis, turned[:, 3])
 
 
-def arm_summary(setup: Setup, series: pd.DataFrame, no_ball: pd.DataFrame | None, racket_out: dict,
+def arm_summary(setup: Setup, series: Columns, no_ball: Columns | None, racket_out: dict,
                 warnings: list[str]) -> dict[str, Any]:
     """What the distal arm does after impact (docs/arm.md): forced wrist flexion, the racket's
     rotation in the hand and the peak wrist extension torque, for either arm; with the torque-driven
     arm also its peak activations and passive torques."""
     arm = setup.parameters["options.arm"]
     out: dict[str, Any] = {"arm": arm, "forced_wrist_flexion_deg": None, "racket_rotation_in_hand_deg": None}
-    extension = -series["wrist_torque_flexion_nm"].to_numpy()
+    extension = -np.asarray(series["wrist_torque_flexion_nm"])
     out["peak_wrist_extension_torque_nm"] = float(max(extension.max(), 0.0))
     if racket_out:
         twist = racket_rotation_in_hand(series, FORCED_FLEXION_WINDOW_S)
@@ -185,15 +184,15 @@ def arm_summary(setup: Setup, series: pd.DataFrame, no_ball: pd.DataFrame | None
         warnings.append("forced_wrist_flexion_deg is null: it is measured against the run without the ball, which "
                         "this run did not make")
     else:
-        early = series["time_s"].to_numpy() <= FORCED_FLEXION_WINDOW_S + 1e-12
-        beyond = series["wrist_flexion_rad"].to_numpy() - no_ball["wrist_flexion_rad"].to_numpy()
+        early = np.asarray(series["time_s"]) <= FORCED_FLEXION_WINDOW_S + 1e-12
+        beyond = np.asarray(series["wrist_flexion_rad"]) - np.asarray(no_ball["wrist_flexion_rad"])
         out["forced_wrist_flexion_deg"] = float(np.degrees(beyond[early].max()))
     if free:
         out["torque_driven_joints"] = list(free)
-        activations = [c for c in series.columns if c.startswith("activation_")]
+        activations = [c for c in series if c.startswith("activation_")]
         out["peak_activation"] = {c.removeprefix("activation_"): float(series[c].max()) for c in activations}
         out["peak_passive_torque_nm"] = {j: float(np.abs(series[f"arm_{j}_passive_torque_nm"]).max()) for j in free}
-        out["peak_active_torque_nm"] = {j: _signed_peak(series[f"arm_{j}_active_torque_nm"].to_numpy())
+        out["peak_active_torque_nm"] = {j: _signed_peak(np.asarray(series[f"arm_{j}_active_torque_nm"]))
                                         for j in free}
         warnings.extend(racket_out.get("warnings", []))
     return out

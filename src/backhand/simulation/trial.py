@@ -26,10 +26,10 @@ import numpy as np
 import pandas as pd
 
 from backhand import __version__
-from backhand.mechanics.model import compile_assemblies
+from backhand.mechanics.model import compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
-from backhand.motion.loads import joint_loads
+from backhand.motion.loads import joint_load_columns
 from backhand.motion.trials import Trial
 from backhand.simulation.arm import free_joints, run_distal, run_motion
 from backhand.simulation.body_loads import external_loads, humeral_flexion_torque
@@ -46,7 +46,7 @@ from backhand.simulation.racket_group import (
     run_racket,
     solve_initial_grip_forces,
 )
-from backhand.simulation.setup import Setup, prepare, subject_body, time_grid, trial_parameters
+from backhand.simulation.setup import Setup, grid_rows, prepare, subject_body, time_grid, trial_parameters
 from backhand.simulation.summary import (
     arm_summary,
     distal_angles,
@@ -61,7 +61,7 @@ from backhand.simulation.wobbling import run_wobbling, wobbling_problem
 __all__ = ["BackhandResult", "ChainParameters", "HANDLE_COORDINATES", "INITIAL_FORCES", "RacketProblem", "Setup",
            "_global_ball_velocity", "chain_state_from_motion", "handle_from_hand_point", "humeral_flexion_torque",
            "in_sign_convention", "prepare", "racket_initial_pose", "racket_problem", "simulate", "simulate_trial",
-           "solve_initial_grip_forces", "subject_body", "time_average", "time_grid", "trial_parameters",
+           "grid_rows", "solve_initial_grip_forces", "subject_body", "time_average", "time_grid", "trial_parameters",
            "wobbling_problem"]
 
 
@@ -111,52 +111,51 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     # The racket group's integration releases the GIL: the wobbling masses and the output-grid
     # kinematics are computed meanwhile on this thread (models loaded first: one compiler at a time).
     load_models(setup)
-    racket_out, no_ball_out = {}, {}
+    method = setup.options["options.joint_load_method"]
+    racket_out, no_ball_out, no_ball_series = {}, {}, None
     with ThreadPoolExecutor(max_workers=2) as pool:
         started = time.perf_counter()
         racket_job = pool.submit(run_group, setup, chain_fine) if with_racket else None
         no_ball_job = pool.submit(run_group, _no_ball(setup), chain_fine) if baseline else None
-        chain = chain_state_from_motion(setup.trial.motion, samples, setup.chain)
+        rows = grid_rows(samples)  # the output grid is every few rows of the fine one, as a rule
+        chain = (chain_fine.at(rows, samples) if rows is not None
+                 else chain_state_from_motion(setup.trial.motion, samples, setup.chain))
         upper = run_wobbling(setup, chain_fine, "upper_arm")
         fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
         timings["wobbling_s"] = time.perf_counter() - started
+        if no_ball_job is not None:  # it ends first (no contact): its loads while the ball's run goes on
+            no_ball_out = no_ball_job.result()
+            timings["no_ball_racket_s"] = time.perf_counter() - started
+            no_ball_chain, no_ball_fore = chain, fore
+            if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
+                no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
+                no_ball_fore = no_ball_out["series"]
+            no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
         if racket_job is not None:
             racket_out = racket_job.result()
             timings["racket_s"] = time.perf_counter() - started
-        if no_ball_job is not None:
-            no_ball_out = no_ball_job.result()
-            timings["no_ball_racket_s"] = time.perf_counter() - started
     racket = racket_out.get("series")
-    if racket is not None and len(racket) != len(samples):
+    if racket is not None and len(racket["time_s"]) != len(samples):
         raise RuntimeError("racket samples do not match the output grid")
-    no_ball_chain, no_ball_fore = chain, fore
-    if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
+    if torque_driven:
         chain, fore = run_motion(chain_fine, racket, racket_out["joints"], samples), racket
-        if no_ball_out:
-            no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
-            no_ball_fore = no_ball_out["series"]
     started = time.perf_counter()
-    method = setup.options["options.joint_load_method"]
-    loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
+    loads = joint_load_columns(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
     timings["joint_loads_s"] = time.perf_counter() - started
 
-    columns = {"time_s": samples}
-    columns.update({name: loads[name].to_numpy() for name in loads.columns})
+    # The series pass as name -> array until the end (mechanics.model.results_frame says why).
+    columns = {"time_s": samples} | loads
     columns["elbow_torque_humeral_flexion_nm"] = humeral_flexion_torque(chain, loads)
     columns.update(distal_angles(chain))
-    for segment, frame in (("upper_arm", upper), ("forearm", fore)):
-        columns.update({f"{segment}_{c}": frame[c].to_numpy() for c in frame.columns if c.startswith("wobbling_")})
+    for segment, tissue in (("upper_arm", upper), ("forearm", fore)):
+        columns.update({f"{segment}_{c}": v for c, v in tissue.items() if c.startswith("wobbling_")})
     if racket is not None:
-        columns.update({c: racket[c].to_numpy() for c in racket.columns
-                        if c != "time_s" and not c.startswith(("wobbling_", "bone_"))})
-    series = pd.DataFrame(columns)
-    summary = loading_summary(setup, series, racket_out)
-    summary.update(strength_summary(chain, series, summary["warnings"], setup.strength))
-    no_ball_series = None
-    if no_ball_out:
-        no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
+        columns.update({c: v for c, v in racket.items() if c != "time_s" and not c.startswith(("wobbling_", "bone_"))})
+    summary = loading_summary(setup, columns, racket_out)
+    summary.update(strength_summary(chain, columns, summary["warnings"], setup.strength))
+    if no_ball_series is not None:
         summary.update(impact_separation(summary, no_ball_series))
-    summary.update(arm_summary(setup, series, no_ball_series, racket_out, summary["warnings"]))
+    summary.update(arm_summary(setup, columns, no_ball_series, racket_out, summary["warnings"]))
     parameters = {"trial": setup.trial.number, "trial_name": setup.trial.name, "bundled_trial": setup.trial.bundled,
                   "trial_file": str(setup.trial.file) if setup.trial.file else None,
                   "subject_file": setup.subject.origin if setup.subject is not None else None,
@@ -170,17 +169,16 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
                   "parameter_set": setup.parameters.rows(), "backhand_version": __version__}
     if racket_out:
         parameters["initial_grip_forces"] = {k: racket_out["values"][k] for k in INITIAL_FORCES}
-    kinematics = racket_kinematics(chain, series) if racket is not None else None
-    return BackhandResult(setup.trial.number, series, summary, parameters, timings, kinematics)
+    kinematics = racket_kinematics(chain, columns) if racket is not None else None
+    return BackhandResult(setup.trial.number, results_frame(columns), summary, parameters, timings, kinematics)
 
 
-def _no_ball_series(setup: Setup, chain: ChainState, racket: pd.DataFrame, upper: pd.DataFrame,
-                    fore: pd.DataFrame, method: str) -> pd.DataFrame:
-    loads = joint_loads(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
-    columns = {"time_s": racket["time_s"].to_numpy()} | {name: loads[name].to_numpy() for name in loads.columns}
-    columns |= {c: racket[c].to_numpy() for c in ("grip_hypothenar_force_n", "grip_thenar_force_n")}
-    columns |= distal_angles(chain)
-    return pd.DataFrame(columns)
+def _no_ball_series(setup: Setup, chain: ChainState, racket: dict[str, np.ndarray], upper: dict[str, np.ndarray],
+                    fore: dict[str, np.ndarray], method: str) -> dict[str, np.ndarray]:
+    loads = joint_load_columns(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
+    columns = {"time_s": racket["time_s"]} | loads
+    columns |= {c: racket[c] for c in ("grip_hypothenar_force_n", "grip_thenar_force_n")}
+    return columns | distal_angles(chain)
 
 
 def simulate_trial(trial: int | Trial, **kwargs) -> BackhandResult:

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import pandas as pd
-
-from backhand.mechanics.model import InputPlan
+from backhand.mechanics.model import Columns, InputPlan
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.backhand import model
 from backhand.motion.chain import ChainState
@@ -24,5 +22,5 @@ def wobbling_problem(setup: Setup, chain: ChainState, segment: str) -> Problem:
                                      sample_origin=0.0))
 
 
-def run_wobbling(setup: Setup, chain: ChainState, segment: str, backend: str = "compiled") -> pd.DataFrame:
-    return solve(wobbling_problem(setup, chain, segment), backend).outputs(grid_only=True)
+def run_wobbling(setup: Setup, chain: ChainState, segment: str, backend: str = "compiled") -> Columns:
+    return solve(wobbling_problem(setup, chain, segment), backend).output_columns(grid_only=True)
