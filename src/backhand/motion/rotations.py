@@ -11,28 +11,43 @@ from __future__ import annotations
 import numpy as np
 
 
-def rot_x(a: np.ndarray) -> np.ndarray:
+def _axis_rotation(a: np.ndarray, first: int, second: int) -> np.ndarray:
+    """Rotation by ``a`` about the axis that is neither ``first`` nor ``second`` (in that sense)."""
+    a = np.asarray(a, dtype=float)
     c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+    out = np.zeros(a.shape + (3, 3))
+    out[..., 3 - first - second, 3 - first - second] = 1.0
+    out[..., first, first], out[..., second, second] = c, c
+    out[..., first, second], out[..., second, first] = -s, s
+    return out
+
+
+def rot_x(a: np.ndarray) -> np.ndarray:
+    return _axis_rotation(a, 1, 2)
 
 
 def rot_y(a: np.ndarray) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+    return _axis_rotation(a, 2, 0)
 
 
 def rot_z(a: np.ndarray) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+    return _axis_rotation(a, 0, 1)
+
+
+def _turned(parent: np.ndarray, a: np.ndarray, first: int, second: int) -> np.ndarray:
+    """``parent @ _axis_rotation(a, first, second)``, column by column: two columns mix, the third
+    stays (a batched 3 x 3 product in numpy costs four times as much)."""
+    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
+    out = parent.copy()
+    out[..., first] = c * parent[..., first] + s * parent[..., second]
+    out[..., second] = c * parent[..., second] - s * parent[..., first]
+    return out
 
 
 def matrix(q1, q2, q3) -> np.ndarray:
     """Body-321 rotation matrix, shape (..., 3, 3)."""
     q1, q2, q3 = np.broadcast_arrays(*(np.asarray(q, dtype=float) for q in (q1, q2, q3)))
-    return rot_z(q1) @ rot_y(q2) @ rot_x(q3)
+    return _turned(_turned(rot_z(q1), q2, 2, 0), q3, 1, 2)
 
 
 def angles(r: np.ndarray) -> np.ndarray:
@@ -65,9 +80,9 @@ def compose(parent_rotation, parent_omega, parent_alpha, q, qd, qdd):
     precedes its rotation, so its time derivative in N is that frame's angular velocity crossed
     with the axis; differentiating the sum term by term gives the angular acceleration.
     """
-    r1 = parent_rotation @ rot_z(q[:, 0])
-    r2 = r1 @ rot_y(q[:, 1])
-    child = r2 @ rot_x(q[:, 2])
+    r1 = _turned(parent_rotation, q[:, 0], 0, 1)  # parent @ rot_z
+    r2 = _turned(r1, q[:, 1], 2, 0)  # r1 @ rot_y
+    child = _turned(r2, q[:, 2], 1, 2)  # r2 @ rot_x
     k1, k2, k3 = parent_rotation[:, :, 2], r1[:, :, 1], r2[:, :, 0]
     w1 = parent_omega + qd[:, :1] * k1
     w2 = w1 + qd[:, 1:2] * k2

@@ -94,7 +94,7 @@ def load_models(setup: Setup) -> None:
 
 def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     """Run a prepared setup. With ``no_ball_baseline`` (and a ball and racket in the run) the racket
-    group is also solved without the ball, on a second thread, for the ``no_ball_*`` and
+    group is also solved without the ball, beside the run with it, for the ``no_ball_*`` and
     ``impact_increment_*`` keys of the summary (and, with the torque-driven arm, the forced wrist
     flexion, which is measured against the same arm without the ball)."""
     timings = {}
@@ -108,23 +108,23 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     torque_driven = setup.parameters["options.arm"] == "torque-driven"
     run_group = run_distal if torque_driven else run_racket
 
-    # The racket group's integration releases the GIL: the wobbling masses and the output-grid
-    # kinematics are computed meanwhile on this thread (models loaded first: one compiler at a time).
-    load_models(setup)
+    # The racket group's integration releases the GIL: with the ball it runs on a second thread while
+    # this one computes the output-grid kinematics, the wobbling masses and the run without the ball
+    # (the shorter: no contact to ring the frame and strings), so that two cores are busy and no more.
+    load_models(setup)  # before any thread: one compiler at a time
     method = setup.options["options.joint_load_method"]
     racket_out, no_ball_out, no_ball_series = {}, {}, None
-    with ThreadPoolExecutor(max_workers=2) as pool:
+    with ThreadPoolExecutor(max_workers=1) as pool:
         started = time.perf_counter()
         racket_job = pool.submit(run_group, setup, chain_fine) if with_racket else None
-        no_ball_job = pool.submit(run_group, _no_ball(setup), chain_fine) if baseline else None
         rows = grid_rows(samples)  # the output grid is every few rows of the fine one, as a rule
         chain = (chain_fine.at(rows, samples) if rows is not None
                  else chain_state_from_motion(setup.trial.motion, samples, setup.chain))
         upper = run_wobbling(setup, chain_fine, "upper_arm")
         fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
         timings["wobbling_s"] = time.perf_counter() - started
-        if no_ball_job is not None:  # it ends first (no contact): its loads while the ball's run goes on
-            no_ball_out = no_ball_job.result()
+        if baseline:
+            no_ball_out = run_group(_no_ball(setup), chain_fine)
             timings["no_ball_racket_s"] = time.perf_counter() - started
             no_ball_chain, no_ball_fore = chain, fore
             if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
