@@ -76,3 +76,21 @@ def test_output_columns_are_the_output_frame(impact):
     rebuilt = results_frame(arrays)
     assert list(rebuilt.columns) == list(frame.columns)
     np.testing.assert_array_equal(rebuilt.to_numpy(), frame.to_numpy())
+
+
+def test_derivatives_at_many_points_are_the_one_point_derivatives(impact):
+    """One compiled call for many (time, state, parameters) points, broadcast, gives what the
+    one-point derivative gives at each."""
+    problem = impact.problem
+    m, inputs = problem.model, problem.packed_inputs
+    solution = solve(problem)
+    states = solution.states[[0, len(solution.states) // 2, -1]]
+    times = solution.times[[0, len(solution.times) // 2, -1]]
+    stiffer = problem.with_parameters({"racket.stringbed.initial_tension_n": 900.0}).parameters
+    parameters = np.array([problem.parameters, stiffer, problem.parameters])
+    many = m.derivatives(parameters, states, inputs, times)
+    for k in range(3):
+        np.testing.assert_array_equal(many[k], m.derivative(parameters[k], states[k], inputs, times[k]))
+    one_state = m.derivatives(parameters, states[1], inputs, times[1])  # the state broadcast
+    assert not np.allclose(one_state[0], one_state[1])  # the tension changes the strings' accelerations
+    np.testing.assert_array_equal(one_state[2], m.derivative(parameters[2], states[1], inputs, times[1]))

@@ -12,7 +12,7 @@ import numpy as np
 
 
 def _axis_rotation(a: np.ndarray, first: int, second: int) -> np.ndarray:
-    """Rotation by ``a`` about the axis that is neither ``first`` nor ``second`` (in that sense)."""
+    """Rotation by ``a`` that turns axis ``first`` towards axis ``second`` (about the third axis)."""
     a = np.asarray(a, dtype=float)
     c, s = np.cos(a), np.sin(a)
     out = np.zeros(a.shape + (3, 3))
