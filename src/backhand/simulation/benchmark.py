@@ -146,7 +146,9 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
     out = {
         "trial": TRIAL,
         "trial_wall_s": wall,
+        "trial_wall_s_min": min(walls),  # on a shared machine the least disturbed run
         "trial_wall_s_torque_driven": statistics.median(torque_walls),
+        "trial_wall_s_torque_driven_min": min(torque_walls),
         "torque_driven_cost_ratio": statistics.median(torque_walls) / wall,
         "reference_wall_s": reference,
         "speedup": reference / wall,
