@@ -1,6 +1,7 @@
 """The problem -> solve layer: names refused, batch equals single calls, both backends agree."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from backhand import InputError
@@ -65,11 +66,22 @@ def test_compiled_and_reference_backends_agree_on_the_plate_and_the_stringbed(im
     assert np.allclose(fast.final_state, slow.final_state, rtol=1e-4, atol=1e-7)
 
 
-def test_output_columns_are_the_output_frame(impact):
-    """Both phases of an impact (contact, then the ball in flight): the name -> array results a run
-    passes inside the package hold the frame's numbers, and results_frame rebuilds the frame."""
-    solution = solve(impact.problem)
-    frame, arrays = solution.outputs(grid_only=True), solution.output_columns(grid_only=True)
+def test_output_columns_are_the_output_frame():
+    """Both phases of trial 36's racket (contact, then the ball in flight): the name -> array
+    results a run passes inside the package hold each phase's model output frame, one after the
+    other, and results_frame rebuilds the frame."""
+    from backhand.simulation import trial as sim
+
+    setup = sim.prepare(36, end_ms=10.0)
+    problem = sim.racket_problem(setup, sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s),
+                                                                    setup.chain)).problem
+    solution = solve(problem)
+    m, plan = problem.model, problem.packed_inputs
+    rows = [(solution.sample_phase == k) & solution.on_grid for k in range(len(solution.phases))]
+    frame = pd.concat([m.output_frame(solution.times[r], solution.states[r], phase.parameters, plan)
+                       for r, phase in zip(rows, solution.phases, strict=True) if r.any()], ignore_index=True)
+    assert len(solution.phases) == 2 and all(r.any() for r in rows)
+    arrays = solution.output_columns(grid_only=True)
     assert list(arrays) == list(frame.columns)
     for name, values in arrays.items():
         np.testing.assert_array_equal(values, frame[name].to_numpy(), err_msg=name)
@@ -79,9 +91,12 @@ def test_output_columns_are_the_output_frame(impact):
 
 
 def test_derivatives_at_many_points_are_the_one_point_derivatives(impact):
-    """One compiled call for many (time, state, parameters) points, broadcast, gives what the
-    one-point derivative gives at each."""
+    """One compiled call for many (time, state, parameters) points, broadcast, gives the reference
+    backend's derivative (sympy's own expressions) at each."""
+    from backhand.mechanics.reference import reference_model
+
     problem = impact.problem
+    reference = reference_model(problem.model)
     m, inputs = problem.model, problem.packed_inputs
     solution = solve(problem)
     states = solution.states[[0, len(solution.states) // 2, -1]]
@@ -90,7 +105,9 @@ def test_derivatives_at_many_points_are_the_one_point_derivatives(impact):
     parameters = np.array([problem.parameters, stiffer, problem.parameters])
     many = m.derivatives(parameters, states, inputs, times)
     for k in range(3):
-        np.testing.assert_array_equal(many[k], m.derivative(parameters[k], states[k], inputs, times[k]))
+        expected = reference.derivative(times[k], states[k], parameters[k], problem.inputs)
+        np.testing.assert_allclose(many[k], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+        np.testing.assert_array_equal(m.derivative(parameters[k], states[k], inputs, times[k]), many[k])
     one_state = m.derivatives(parameters, states[1], inputs, times[1])  # the state broadcast
     assert not np.allclose(one_state[0], one_state[1])  # the tension changes the strings' accelerations
     np.testing.assert_array_equal(one_state[2], m.derivative(parameters[2], states[1], inputs, times[1]))

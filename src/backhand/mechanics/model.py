@@ -152,7 +152,7 @@ class Model:
 
     def derivative(self, p: np.ndarray, y: np.ndarray, inputs: tuple, t: float = 0.0) -> np.ndarray:
         """The state derivative at one point; ``inputs`` are packed (``InputPlan.arrays``)."""
-        return self.derivatives(np.asarray(p, float)[None, :], np.asarray(y, float)[None, :], inputs, t)[0]
+        return self.derivatives(p, y, inputs, t)[0]
 
     def derivatives(self, p: np.ndarray, y: np.ndarray, inputs: tuple, t=0.0) -> np.ndarray:
         """The state derivative at many points, (points x states), in one compiled call: ``p``

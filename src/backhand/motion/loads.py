@@ -38,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
+from backhand.mechanics.model import results_frame
 from backhand.motion import kane, newton_euler
 from backhand.motion.chain import ChainParameters, ChainState
 from backhand.motion.external import ExternalLoads
@@ -54,9 +55,8 @@ def joint_loads(state: ChainState, params: ChainParameters | None = None,
     ``params`` supplies masses and inertias (default: the ones the state was computed with); its
     lengths must be the state's. ``external``: forces and couples on the bones (see
     :mod:`backhand.motion.external` for the sign convention)."""
-    raw = joint_load_columns(state, params, external, method=method)
-    frame = pd.DataFrame(np.column_stack(list(raw.values())), columns=list(raw),
-                         index=pd.Index(state.time, name="time_s"))
+    frame = results_frame(joint_load_columns(state, params, external, method=method))
+    frame.index = pd.Index(state.time, name="time_s")
     frame.attrs["method"] = method
     return frame
 

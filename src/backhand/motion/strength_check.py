@@ -78,8 +78,11 @@ def strength_check(time_s, angles: dict[str, np.ndarray], rates: dict[str, np.nd
         for movement in (axis.positive, axis.negative):
             used_angle = (np.full_like(time, joint_strength[movement].theta_opt_rad) if axis.at_optimum_angle
                           else angle)
-            parts = (both or torque_ratios(used_angle, velocity, torque, axis.joint, axis.positive, axis.negative,
-                                           joint_strength))[movement]
+            if both is None:  # the angle is this movement's optimum: the ratios differ per movement
+                parts = torque_ratios(used_angle, velocity, torque, axis.joint, axis.positive, axis.negative,
+                                      joint_strength)[movement]
+            else:
+                parts = both[movement]
             entry = {"joint": axis.joint, "movement": movement, "peak_ratio": 0.0, "time_ms": None,
                      "torque_nm": 0.0, "max_torque_nm": None, "angle_rad": None, "velocity_rad_s": None,
                      "exceeds": False,

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from backhand import __version__
-from backhand.mechanics.model import compile_assemblies, results_frame
+from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.loads import joint_load_columns
@@ -173,8 +173,8 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     return BackhandResult(setup.trial.number, results_frame(columns), summary, parameters, timings, kinematics)
 
 
-def _no_ball_series(setup: Setup, chain: ChainState, racket: dict[str, np.ndarray], upper: dict[str, np.ndarray],
-                    fore: dict[str, np.ndarray], method: str) -> dict[str, np.ndarray]:
+def _no_ball_series(setup: Setup, chain: ChainState, racket: Columns, upper: Columns, fore: Columns,
+                    method: str) -> dict[str, np.ndarray]:
     loads = joint_load_columns(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
     columns = {"time_s": racket["time_s"]} | loads
     columns |= {c: racket[c] for c in ("grip_hypothenar_force_n", "grip_thenar_force_n")}
