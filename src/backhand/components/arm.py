@@ -102,9 +102,9 @@ def add_distal_arm(asm: Assembly, free: tuple[str, ...]) -> DistalArm:
     forearm_com = elbow.locatenew("forearm_com", c("elbow_to_forearm_com_m") * forearm.x)
     wrist = elbow.locatenew("wrist", c("forearm_length_m") * forearm.x)
     for point in (forearm_com, wrist):
-        point.v2pt_theory(elbow, asm.N, forearm)
+        asm.carry(point, elbow, forearm)
     hand_com = wrist.locatenew("hand_com", c("wrist_to_hand_com_m") * hand.x + c("hand_com_offset_m") * hand.y)
-    hand_com.v2pt_theory(wrist, asm.N, hand)
+    asm.carry(hand_com, wrist, hand)
     for name, frame, point in (("forearm", forearm, forearm_com), ("hand", hand, hand_com)):
         inertia = me.inertia(frame, *(c(f"{name}_inertia_{i}_kg_m2") for i in (1, 2, 3)))
         asm.add_body(me.RigidBody(f"{name}_bone", point, frame, c(f"{name}_mass_kg"), (inertia, point)))

@@ -39,7 +39,7 @@ def add_ball(asm: Assembly) -> BallHandle:
     point = asm.origin.locatenew("ball", qs[0] * asm.base.x + qs[1] * asm.base.y + qs[2] * asm.base.z)
     point.set_vel(asm.base, us[0] * asm.base.x + us[1] * asm.base.y + us[2] * asm.base.z)
     if asm.moving_base:
-        point.v1pt_theory(asm.origin, asm.N, asm.base)
+        asm.carry(point, asm.origin, asm.base, moving=True)
     mass = asm.param("ball.mass_kg")
     asm.add_body(me.Particle("ball_particle", point, mass))
     asm.add_force(point, mass * asm.gravity)
@@ -68,6 +68,8 @@ def add_contact(asm: Assembly, ball: BallHandle, surface: me.Point, normal: me.V
     ramp = asm.input("ramp.ball_force")
     offset = ball.point.pos_from(surface)
     relative_velocity = ball.point.vel(asm.N) - surface.vel(asm.N)
+    if carrier is not None and asm.formulation == "lean":  # in the carrier's axes, as the normal
+        offset, relative_velocity = offset.express(carrier), relative_velocity.express(carrier)
     depth = -offset.dot(normal)
     depth_rate = -relative_velocity.dot(normal)
     pressing = k * depth + c * depth_rate
@@ -118,7 +120,7 @@ def add_stringbed_contact(asm: Assembly, ball: BallHandle, strings, normal: me.V
     from backhand.components.stringbed import POINTS
 
     weights = {point: asm.param(f"ball.target.{point[0]}_{point[1]}") for point in POINTS}
-    struck = strings.blend(weights)
+    struck = strings.blend(asm, weights)
     mu = sum((w * asm.param(f"ball.friction_mu.{r}_{c}") for (r, c), w in weights.items()), sm.S.Zero)
     shares = [(strings.nodes[point], w) for point, w in weights.items()] if asm.formulation == "reference" else None
     force = add_contact(asm, ball, struck, normal, friction=mu, carrier=carrier, reaction_points=shares)

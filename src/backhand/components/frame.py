@@ -63,7 +63,7 @@ def add_frame(asm: Assembly, hold: str = "free", orientation: tuple = (0, 0, 0))
         handle_point.set_pos(asm.origin, 0)
         handle_point.set_vel(asm.base, 0)
     if asm.moving_base:
-        handle_point.v1pt_theory(asm.origin, asm.N, asm.base)
+        asm.carry(handle_point, asm.origin, asm.base, moving=True)
     else:
         handle_point.set_vel(asm.N, handle_point.vel(asm.base))
 
@@ -71,7 +71,7 @@ def add_frame(asm: Assembly, hold: str = "free", orientation: tuple = (0, 0, 0))
     handle_com = butt.locatenew("handle_com", _p(asm, "handle_com_from_butt_m") * E.z)
     pin = butt.locatenew("pin", _p(asm, "pin_from_butt_m") * E.z)
     for point in (butt, handle_com, pin):
-        point.v2pt_theory(handle_point, asm.N, E)
+        asm.carry(point, handle_point, E)
 
     F = me.ReferenceFrame("F")
     if hold == "clamped":
@@ -83,7 +83,7 @@ def add_frame(asm: Assembly, hold: str = "free", orientation: tuple = (0, 0, 0))
         bend_out, rate_out = asm.coordinate("racket.bend_out_of_plane")
         F.orient_body_fixed(E, (0, bend_in, bend_out), "321")
     head_com = pin.locatenew("head_com", _p(asm, "head_com_from_pin_m") * F.z)
-    head_com.v2pt_theory(pin, asm.N, F)
+    asm.carry(head_com, pin, F)
 
     inertia_e = me.inertia(E, _p(asm, "handle_inertia_transverse_kgm2"), _p(asm, "handle_inertia_frontal_kgm2"),
                            _p(asm, "handle_inertia_longitudinal_kgm2"))

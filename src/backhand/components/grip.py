@@ -62,7 +62,8 @@ def add_grip(asm: Assembly, E: me.ReferenceFrame, handle_point: me.Point, twist:
         "thenar": handle_point.locatenew("handle_thenar", half_spacing * E.z),
     }
     for point in on_racket.values():
-        point.v2pt_theory(handle_point, asm.N, E)
+        asm.carry(point, handle_point, E)
+        point.v2pt_theory(handle_point, asm.base, E)  # for the springs' rates
     initial_ramp = asm.input("ramp.grip_initial")
     as_printed = p("damping_as_printed")
     forces = {}
@@ -72,14 +73,18 @@ def add_grip(asm: Assembly, E: me.ReferenceFrame, handle_point: me.Point, twist:
         centre.v1pt_theory(asm.origin, asm.N, asm.base)
         k, c = p(f"{eminence}_stiffness_n_m"), p(f"{eminence}_damping_ns_m2")
         preload, rest = p(f"{eminence}_preload_n"), p("natural_length_m")
-        total = 0 * E.x
+        # The handle point from the eminence centre in grip axes, the frame the six spring ends
+        # are placed in: each span then differs from it in one component.
+        reach = on_racket[eminence].pos_from(centre).express(grip)
+        total, couple = 0 * grip.x, 0 * grip.x  # on the handle; the springs' moment on the hand about the centre
         for index, (a, b, cz) in enumerate(SPRING_ENDS):
-            end = centre.locatenew(f"{eminence}_{index}", radius * (a * grip.x + b * grip.y + cz * grip.z))
+            spoke = radius * (a * grip.x + b * grip.y + cz * grip.z)
+            end = centre.locatenew(f"{eminence}_{index}", spoke)
             end.set_vel(asm.base, 0)
             end.v1pt_theory(asm.origin, asm.N, asm.base)
-            span = on_racket[eminence].pos_from(end)
+            span = reach - spoke
             length = sm.sqrt(span.dot(span))
-            rate = (on_racket[eminence].vel(asm.N) - end.vel(asm.N)).dot(span) / length
+            rate = asm.stretch_rate(on_racket[eminence], end, span, length, frame=grip)
             stretch = rest - length
             damping = c * rate * ((1 - as_printed) * sm.Abs(stretch) - as_printed * stretch)
             push = k * stretch + preload - damping
@@ -89,10 +94,17 @@ def add_grip(asm: Assembly, E: me.ReferenceFrame, handle_point: me.Point, twist:
             total += force
             # The hand feels the opposite at the spring's hand end. On a prescribed hand this does
             # no work in the free coordinates; on a free hand (the torque-driven arm) it moves it.
-            asm.add_force(end, -force)
+            if asm.formulation == "reference":
+                asm.add_force(end, -force)
+            couple -= spoke.cross(force)
             reaction_force -= force
             reaction_moment -= end.pos_from(asm.origin).cross(force)
             asm.add_output(f"grip_{eminence}_spring_{index + 1}_n", push, "N")
+        if asm.formulation == "lean":
+            # The six reactions as one force at the eminence centre and a couple: the same work
+            # on the hand, with two loads to project instead of six.
+            asm.add_force(centre, -total)
+            asm.add_torque(asm.base, couple)
         asm.add_force(on_racket[eminence], total)
         forces[eminence] = total
         for axis, unit in zip("xyz", (grip.x, grip.y, grip.z), strict=True):

@@ -122,9 +122,8 @@ class StringbedHandle:
     along: dict[tuple[int, int], sm.Symbol]
     head: me.ReferenceFrame
     pin: me.Point
-    newtonian: me.ReferenceFrame
 
-    def blend(self, weights: dict[tuple[int, int], sm.Expr]) -> me.Point:
+    def blend(self, asm: Assembly, weights: dict[tuple[int, int], sm.Expr]) -> me.Point:
         """The point at the weighted mean of the particles (weights summing to one), moving as
         that mean does: with one weight 1 and the others 0 it is that particle exactly."""
         F = self.head
@@ -135,7 +134,7 @@ class StringbedHandle:
         point = self.pin.locatenew("struck_point", mean(self.lateral) * F.x + mean(self.along) * F.z
                                    + mean(self.deflections) * F.y)
         point.set_vel(F, mean(self.rates) * F.y)
-        point.v1pt_theory(self.pin, self.newtonian, F)
+        asm.carry(point, self.pin, F, moving=True)
         return point
 
 
@@ -159,7 +158,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         q, u = asm.coordinate(f"string_{point[0]}_{point[1]}")
         node = pin.locatenew(f"P{n}", lateral[n] * F.x + along[n] * F.z + q * F.y)
         node.set_vel(F, u * F.y)
-        node.v1pt_theory(pin, asm.N, F)
+        asm.carry(node, pin, F, moving=True)
         points[n] = node
         nodes[point] = node
         deflections[point] = q
@@ -200,7 +199,7 @@ def add_stringbed(asm: Assembly, F: me.ReferenceFrame, pin: me.Point) -> Stringb
         if b in speeds:
             asm.add_generalised_force(speeds[b], -along_normal)
     return StringbedHandle(nodes, deflections, rates, {p: lateral[n] for p, n in LISTING_PARTICLE.items()},
-                           {p: along[n] for p, n in LISTING_PARTICLE.items()}, F, pin, asm.N)
+                           {p: along[n] for p, n in LISTING_PARTICLE.items()}, F, pin)
 
 
 def stringbed_parameters(racket, variant: str = "equation") -> dict[str, float]:

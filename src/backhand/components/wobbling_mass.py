@@ -30,11 +30,12 @@ def add_wobbling_mass(asm: Assembly) -> None:
     frame.orient_body_fixed(base, (yaw, pitch, 0), "321")
     end = asm.origin.locatenew("wobbling_proximal_end", x * base.x + y * base.y + z * base.z)
     end.set_vel(base, ux * base.x + uy * base.y + uz * base.z)
-    end.v1pt_theory(asm.origin, asm.N, base)
+    asm.carry(end, asm.origin, base, moving=True)
     centre = end.locatenew("wobbling_centre", p("com_from_proximal_m") * frame.x)
     far_end = end.locatenew("wobbling_distal_end", p("length_m") * frame.x)
     for point in (centre, far_end):
-        point.v2pt_theory(end, asm.N, frame)
+        asm.carry(point, end, frame)
+        point.v2pt_theory(end, base, frame)  # for the springs' rates
     distal_joint = asm.origin.locatenew("distal_joint", p("length_m") * base.x)
     distal_joint.set_vel(base, 0)
     distal_joint.v1pt_theory(asm.origin, asm.N, base)
@@ -52,7 +53,7 @@ def add_wobbling_mass(asm: Assembly) -> None:
     for name, joint, tissue in (("proximal", asm.origin, end), ("distal", distal_joint, far_end)):
         span = tissue.pos_from(joint)
         length = sm.sqrt(span.dot(span))
-        rate = (tissue.vel(asm.N) - joint.vel(asm.N)).dot(span) / length
+        rate = asm.stretch_rate(tissue, joint, span, length)
         force = -p("stiffness_n_m3") * length**3 - p("damping_ns_m") * rate
         pull = force / length * span  # on the tissue; the bone feels the opposite
         asm.add_force(tissue, pull)

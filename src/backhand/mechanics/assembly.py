@@ -100,6 +100,7 @@ class Assembly:
         self._base_functions: dict[str, sm.Function] = {}
         self._prescribed: dict[str, sm.Function] = {}
         self._potential: list[sm.Expr] = []
+        self._carriers: dict[me.Point, me.ReferenceFrame] = {}  # the frame each point's loads are given in
         self._invariants = False
         if self.moving_base:
             self.base = me.ReferenceFrame("Base")
@@ -161,6 +162,42 @@ class Assembly:
             yield
         finally:
             self.base, self.origin = saved
+
+    def carry(self, point: me.Point, from_point: me.Point, frame: me.ReferenceFrame, moving: bool = False) -> None:
+        """Set ``point``'s velocity in N from ``from_point``'s, the two fixed in ``frame``
+        (two-point theory) or ``point`` moving in it (one-point theory, its velocity in ``frame``
+        already set).
+
+        The lean formulation also sets the acceleration by the same theory (which keeps what
+        points share, ``from_point``'s acceleration and ``frame``'s angular velocity and
+        acceleration, as common factors, where differentiating each velocity expands them again),
+        writes both in ``frame``'s components, and gives the loads at ``point`` in ``frame``'s
+        components too (:meth:`_loads_through_symbols`): Kane's method then dots vectors of one
+        frame, with no direction cosines between them. The reference formulation keeps the
+        first two waves' expressions (velocities differentiated, loads in base components)."""
+        theories = (point.v1pt_theory, point.a1pt_theory) if moving else (point.v2pt_theory, point.a2pt_theory)
+        theories[0](from_point, self.N, frame)
+        if self.formulation == "lean":
+            theories[1](from_point, self.N, frame)
+            point.set_vel(self.N, point.vel(self.N).express(frame))
+            point.set_acc(self.N, point.acc(self.N).express(frame))
+            self._carriers[point] = frame
+
+    def stretch_rate(self, point: me.Point, anchor: me.Point, span: me.Vector, length: sm.Expr,
+                     frame: me.ReferenceFrame | None = None) -> sm.Expr:
+        """The rate at which the distance ``length`` from ``anchor``, a point fixed in the base, to
+        ``point`` grows (``span`` = point - anchor, written in ``frame``'s components if given).
+        The lean formulation takes ``point``'s velocity in the base (which must be set), written
+        in ``frame``: the base's own motion moves both ends alike and turns the span without
+        stretching it, terms the difference of the velocities in N carries only for them to
+        cancel (the reference formulation's)."""
+        if self.formulation == "lean":
+            relative = point.vel(self.base)
+            if frame is not None:
+                relative = relative.express(frame)
+        else:
+            relative = point.vel(self.N) - anchor.vel(self.N)
+        return relative.dot(span) / length
 
     def add_body(self, body) -> None:
         self._bodies.append(body)
@@ -291,14 +328,17 @@ class Assembly:
         )
 
     def _loads_through_symbols(self):
-        """Each load's base-frame components as new symbols, with their expressions aside.
+        """Each load's components as new symbols, with their expressions aside.
 
         Kane's method then dots partial velocities with short symbolic vectors instead of the
         full force laws (grip, strings, contacts), which cuts derivation time several-fold; the
         generated code computes each force once and projects it."""
         loads, intermediates = [], []
-        axes = (self.base.x, self.base.y, self.base.z)
         for target, vector in self._loads:
+            frame = self.base
+            if self.formulation == "lean":  # in the frame the point's velocity is written in (carry)
+                frame = target if isinstance(target, me.ReferenceFrame) else self._carriers.get(target, self.base)
+            axes = (frame.x, frame.y, frame.z)
             vector_out = 0 * self.base.x
             for axis in axes:
                 component = vector.dot(axis)

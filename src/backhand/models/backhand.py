@@ -55,7 +55,7 @@ def add_racket_in_hand(asm: Assembly) -> None:
     add_grip(asm, frame.E, frame.handle_point, twist, twist_rate, asm.origin)
     head_point = frame.pin.locatenew("frame_accelerometer", asm.param("racket.frame.accelerometer_from_pin_m")
                                      * frame.F.z)
-    head_point.v2pt_theory(frame.pin, asm.N, frame.F)
+    asm.carry(head_point, frame.pin, frame.F)
     acceleration = head_point.acc(asm.N)
     for i, axis in zip((1, 2, 3), (frame.F.x, frame.F.y, frame.F.z), strict=True):
         asm.add_output(f"frame_acceleration_{i}_m_s2", acceleration.dot(axis), "m/s^2",
