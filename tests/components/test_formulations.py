@@ -36,6 +36,31 @@ def test_state_derivatives_agree_at_random_states_of_the_free_racket():
         np.testing.assert_allclose(rates[0], rates[1], rtol=1e-9, atol=1e-11 * scale)
 
 
+def test_state_derivatives_agree_at_random_states_of_the_racket_in_a_moving_hand():
+    # The hand's own motion is where the two formulations differ most (the lean one writes each
+    # point in its carrier's axes and takes the springs' rates relative to the hand), so the
+    # base's inputs are random too: angular velocity, acceleration, origin velocity and its rate.
+    from backhand.models.backhand import model as backhand_model
+    from backhand.motion.chain import chain_state_from_motion
+
+    setup = sim.prepare(36, end_ms=2.0)
+    chain = chain_state_from_motion(setup.trial.motion, sim.time_grid(0.002), setup.chain)
+    problem = sim.racket_problem(setup, chain).problem
+    values = dict(zip(problem.model.parameters, problem.parameters.tolist(), strict=True))
+    lean, reference = backhand_model("backhand-racket"), backhand_model(formulation_key("backhand-racket", "reference"))
+    assert lean.coordinates == reference.coordinates and list(lean.inputs) == list(reference.inputs)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        inputs = dict(zip(lean.inputs, rng.normal(scale=20.0, size=len(lean.inputs)), strict=True))
+        inputs |= {name: rng.uniform() for name in inputs if name.startswith("ramp.")}
+        packed = InputPlan(constants=inputs).arrays(list(lean.inputs))
+        y = problem.initial_state + rng.normal(scale=0.01, size=2 * lean.n)
+        y[lean.n:] += rng.normal(scale=5.0, size=lean.n)
+        rates = [m.derivative(m.parameter_vector(values), y, packed) for m in (lean, reference)]
+        scale = np.abs(rates[1][lean.n:]).max()
+        np.testing.assert_allclose(rates[0], rates[1], rtol=1e-9, atol=1e-11 * scale)
+
+
 @pytest.mark.parametrize("hold", ["clamped", "handle"])
 @pytest.mark.parametrize("point, angle", [((0, 0), 0.0), ((1, -1), 20.0), ((-1, 1), -15.0)])
 def test_rig_impacts_agree(hold, point, angle):

@@ -138,9 +138,21 @@ def movement_key(joint: str, movement: str) -> tuple[str, str]:
     return joint_key, movement_key
 
 
+_READ: dict[int, tuple[object, dict]] = {}  # id(preset) -> (preset, its movements)
+
+
 def load_strength(name_or_path: str | Path | None = None) -> dict[str, dict[str, TorqueParameters]]:
     """All joint movements of a strength preset, ``{joint: {movement: TorqueParameters}}``."""
     preset = load("strength", name_or_path or DEFAULT_PRESET, SCHEMA)
+    # A file's preset is one object per content (parameters.load); its movements are read once
+    # (about a millisecond, twice in a torque-driven trial).
+    read = _READ.get(id(preset))
+    if read is None or read[0] is not preset:
+        read = _READ[id(preset)] = (preset, _movements(preset))
+    return {joint: dict(movements) for joint, movements in read[1].items()}
+
+
+def _movements(preset) -> dict[str, dict[str, TorqueParameters]]:
     out: dict[str, dict[str, TorqueParameters]] = {}
     for joint, movements in MOVEMENTS.items():
         for movement in movements:
