@@ -123,3 +123,23 @@ def test_bad_requests_are_refused():
 
 def test_kane_cache_key_is_stable():
     assert kane.cache_key() == kane.cache_key() and kane.cache_key().startswith(f"kane-chain-{kane.source_hash()}")
+
+
+def test_the_compiled_joint_loads_are_the_numpy_modules(monkeypatch):
+    # The kernel is a rewrite of the numpy module's statements, compiled by the models' translator:
+    # at random arguments (angles, rates, parameters, loads) the two give the same numbers.
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(len(kane.kane_derivation.ARGUMENTS), 37))
+    compiled = kane.joint_load_rows(x)
+    assert kane.joint_load_kernel() is not None
+    reference = kane.compiled().joint_loads(x)
+    assert compiled.shape == reference.shape == (len(kane.kane_derivation.UNKNOWNS), 37)
+    np.testing.assert_allclose(compiled, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
+    # and the numba setting keeps the numpy module
+    kane.joint_load_kernel.cache_clear()
+    monkeypatch.setenv("BACKHAND_COMPILER", "numba")
+    try:
+        assert kane.joint_load_kernel() is None
+        np.testing.assert_array_equal(kane.joint_load_rows(x), reference)
+    finally:
+        kane.joint_load_kernel.cache_clear()

@@ -5,12 +5,21 @@ a plain numpy module, vectorised over samples. The module ships with the package
 (``backhand/generated/kane-chain.py``, checked by a test) and is derived afresh only when the
 sources it records (:data:`SOURCES`) have changed; the cache (:mod:`backhand.mechanics.cache`)
 keys it on those sources and the sympy version, with a checksum and atomic writes.
+
+The same statements, one sample at a time, are also compiled to machine code by the models'
+translator (:func:`kernel_source`, ``mechanics.kernels``) and run by default: over a trial's hundred
+samples the numpy module's 3 000 array operations cost about 2 ms, their compiled form about 0.1 ms.
+``BACKHAND_COMPILER=numba`` keeps the numpy module (the reference, as for the models).
 """
 
 from __future__ import annotations
 
+import ast
+import ctypes
 import sys
+import threading
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -82,6 +91,63 @@ def compiled():
     return cache.load_generated(cache_key(), generate, _checked)
 
 
+def kernel_source(module_source: str) -> str:
+    """The numpy module's ``joint_loads`` as a model's straight-line ``model_outputs`` for
+    ``mechanics.kernels``: one sample, its arguments in ``y`` and its loads in ``out``. A rewrite
+    of the printed statements (``numpy.sin`` -> ``math.sin``, the unpacking -> one read each), so
+    the two are one definition."""
+    tree = ast.parse(module_source)
+    function = next(f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == "joint_loads")
+    n_in, n_out = len(kane_derivation.ARGUMENTS), len(kane_derivation.UNKNOWNS)
+    lines = [f"    y = carray(pointers.as_pointer(y_at), ({n_in},))",
+             f"    out = carray(pointers.as_pointer(out_at), ({n_out},))"]
+    for statement in function.body:
+        if isinstance(statement, ast.Assign) and isinstance(statement.targets[0], ast.Tuple):
+            lines += [f"    {name.id} = y[{i}]" for i, name in enumerate(statement.targets[0].elts)]
+        elif isinstance(statement, ast.Assign) and not (
+                isinstance(statement.targets[0], ast.Name) and statement.targets[0].id == "out"):
+            for node in ast.walk(statement):
+                if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "numpy":
+                    node.value.id = "math"
+            lines.append(f"    {ast.unparse(statement)}")
+    return "\n".join([
+        "def model_terms(t, y_at, p_at, x_at, mass_at, accel_at):", "    pass", "", "",
+        "def model_events(t, y_at, p_at, x_at, g_at):", "    pass", "", "",
+        "def model_outputs(t, y_at, p_at, x_at, ydot_at, out_at):", *lines, ""])
+
+
+_KERNEL_GUARD = threading.Lock()
+
+
+@lru_cache(maxsize=1)
+def joint_load_kernel():
+    """The compiled one-sample joint loads as a C function, or None where the numpy module is
+    used (``BACKHAND_COMPILER=numba``)."""
+    from backhand.mechanics import kernels
+
+    if kernels.compiler() != "llvm":
+        return None
+    with _KERNEL_GUARD:
+        source = kernel_source(Path(compiled().__file__).read_text())
+        address = kernels.model_kernels(source)[2].__wrapper_address__()
+    # ctypes releases the GIL for each call, so the other thread of a trial runs meanwhile
+    return ctypes.CFUNCTYPE(None, ctypes.c_double, *[ctypes.c_size_t] * 5)(address)
+
+
+def joint_load_rows(x: np.ndarray) -> np.ndarray:
+    """The generated joint loads of ``x`` (len(ARGUMENTS), m): compiled, else the numpy module."""
+    kernel = joint_load_kernel()
+    if kernel is None:
+        return compiled().joint_loads(x)
+    rows = np.ascontiguousarray(x.T)
+    out = np.empty((rows.shape[0], len(kane_derivation.UNKNOWNS)))
+    row_in, row_out = rows.strides[0], out.strides[0]
+    start_in, start_out = rows.ctypes.data, out.ctypes.data
+    for k in range(rows.shape[0]):
+        kernel(0.0, start_in + k * row_in, 0, 0, 0, start_out + k * row_out)
+    return out.T
+
+
 def _checked(module):
     if list(module.ARGUMENTS) != list(kane_derivation.ARGUMENTS):
         raise ImportError("argument list does not match")
@@ -111,5 +177,5 @@ def evaluate(state: ChainState, params: ChainParameters,
             arm, couple = np.zeros((m, 3)), res.couple
         rows += [res.total_force.T, kin.to_body(arm).T, couple.T]
     x = np.ascontiguousarray(np.vstack(rows))
-    out = compiled().joint_loads(x)
+    out = joint_load_rows(x)
     return {_COLUMN[symbol]: row for symbol, row in zip(kane_derivation.UNKNOWNS, out, strict=True)}

@@ -282,14 +282,32 @@ def fixed_elbow_problem(activations: dict | None = None, q: dict | None = None, 
 
 # -- a run ----------------------------------------------------------------------------------------
 
-def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled") -> dict[str, Any]:
-    """Integrate the distal arm with the racket group: its outputs on the sample grid (the free
-    joints' motion, the racket's, the forearm tissue's, the activations), contact and separation."""
+@dataclass(frozen=True)
+class PreparedDistal:
+    """A distal run ready to integrate: its problem with the activations, and what its set-up said."""
+
+    distal: DistalProblem
+    problem: Problem
+    activations: dict[str, np.ndarray]
+    warnings: list[str]
+
+
+def prepare_distal(setup: Setup, chain: ChainState) -> PreparedDistal:
+    """The distal problem with its activations on the input grid (:func:`activation_columns`)."""
     warnings: list[str] = []
     distal = distal_problem(setup, chain)
     columns = activation_columns(setup, chain, distal, warnings)
     plan = replace(distal.problem.inputs, columns=distal.columns | columns)
-    problem = replace(distal.problem, inputs=plan)
+    return PreparedDistal(distal, replace(distal.problem, inputs=plan), columns, warnings)
+
+
+def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled",
+               prepared: PreparedDistal | None = None) -> dict[str, Any]:
+    """Integrate the distal arm with the racket group: its outputs on the sample grid (the free
+    joints' motion, the racket's, the forearm tissue's, the activations), contact and separation.
+    ``prepared``: the run's :func:`prepare_distal`, where it was made beforehand."""
+    prepared = prepared or prepare_distal(setup, chain)
+    distal, problem, columns, warnings = prepared.distal, prepared.problem, prepared.activations, prepared.warnings
     solution = solve(problem, backend)
     series = solution.output_columns(grid_only=True)
     contact_end = solution.event_time(distal.event)

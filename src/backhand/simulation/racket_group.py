@@ -182,8 +182,11 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     return RacketProblem(problem, event, abs(approach))
 
 
-def run_racket(setup: Setup, chain: ChainState, backend: str = "compiled") -> dict[str, Any]:
-    racket = racket_problem(setup, chain)
+def run_racket(setup: Setup, chain: ChainState, backend: str = "compiled",
+               prepared: RacketProblem | None = None) -> dict[str, Any]:
+    """Integrate the racket group on the prescribed hand. ``prepared``: the run's
+    :func:`racket_problem`, where it was made beforehand."""
+    racket = prepared or racket_problem(setup, chain)
     solution = solve(racket.problem, backend)
     series = solution.output_columns(grid_only=True)
     contact_end = solution.event_time(racket.event)

@@ -28,10 +28,11 @@ import pandas as pd
 from backhand import __version__
 from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
+from backhand.motion import kane
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.loads import joint_load_columns
 from backhand.motion.trials import Trial
-from backhand.simulation.arm import free_joints, run_distal, run_motion
+from backhand.simulation.arm import free_joints, prepare_distal, run_distal, run_motion
 from backhand.simulation.body_loads import external_loads, humeral_flexion_torque
 from backhand.simulation.conventions import in_sign_convention
 from backhand.simulation.performance import racket_kinematics
@@ -90,6 +91,7 @@ def load_models(setup: Setup) -> None:
     if setup.parameters["options.arm"] == "torque-driven":
         keys.insert(0, formulation_key(distal_arm_key(free_joints(setup)), formulation))
     compile_assemblies({key: FACTORIES[key] for key in keys})  # the integrator compiles meanwhile
+    kane.joint_load_kernel()  # (compiled once per machine, about half a second)
 
 
 def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
@@ -106,17 +108,21 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     with_racket = bool(setup.options["options.racket"])
     baseline = no_ball_baseline and with_racket and bool(setup.options["options.ball"])
     torque_driven = setup.parameters["options.arm"] == "torque-driven"
-    run_group = run_distal if torque_driven else run_racket
+    run_group, prepare_group = (run_distal, prepare_distal) if torque_driven else (run_racket, racket_problem)
 
     # The racket group's integration releases the GIL: with the ball it runs on a second thread while
     # this one computes the output-grid kinematics, the wobbling masses and the run without the ball
     # (the shorter: no contact to ring the frame and strings), so that two cores are busy and no more.
+    # Its problem is set up here first: Python on two threads takes turns (in slices of up to 5 ms),
+    # which held the longest run's start back by several milliseconds.
     load_models(setup)  # before any thread: one compiler at a time
     method = setup.options["options.joint_load_method"]
     racket_out, no_ball_out, no_ball_series = {}, {}, None
     with ThreadPoolExecutor(max_workers=1) as pool:
         started = time.perf_counter()
-        racket_job = pool.submit(run_group, setup, chain_fine) if with_racket else None
+        racket_job = None
+        if with_racket:
+            racket_job = pool.submit(run_group, setup, chain_fine, "compiled", prepare_group(setup, chain_fine))
         rows = grid_rows(samples)  # the output grid is every few rows of the fine one, as a rule
         chain = (chain_fine.at(rows, samples) if rows is not None
                  else chain_state_from_motion(setup.trial.motion, samples, setup.chain))
