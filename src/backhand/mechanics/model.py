@@ -301,7 +301,9 @@ def _start_integrator():
     if all(any((path.parent / "__pycache__").glob(f"{path.stem}.{entry}-*.nbi")) for entry in ENTRY_POINTS):
         return module, []
     progress("compiling the integrator (once per version and machine)")
-    parts = (ENTRY_POINTS[:2], ENTRY_POINTS[2:])
+    # integrate alone takes numba about 8 s, the other two together about 6 (each on its own, 1.9
+    # and 4.7): so the longer child is as short as it can be
+    parts = (ENTRY_POINTS[:1], ENTRY_POINTS[1:])
     return module, [(part, subprocess.Popen([sys.executable, "-m", "backhand.mechanics.model", "--compile", str(path),
                                              *part], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
                     for part in parts]
