@@ -8,7 +8,7 @@ keys it on those sources and the sympy version, with a checksum and atomic write
 
 The same statements, one sample at a time, are also compiled to machine code by the models'
 translator (:func:`kernel_source`, ``mechanics.kernels``) and run by default: over a trial's hundred
-samples the numpy module's 3 000 array operations cost about 2 ms, their compiled form about 0.1 ms.
+samples the numpy module's 3 000 array operations cost about 1.5 ms, their compiled form 0.2 ms.
 ``BACKHAND_COMPILER=numba`` keeps the numpy module (the reference, as for the models).
 """
 
@@ -129,7 +129,11 @@ def joint_load_kernel():
         return None
     with _KERNEL_GUARD:
         source = kernel_source(Path(compiled().__file__).read_text())
-        address = kernels.model_kernels(source)[2].__wrapper_address__()
+        try:
+            address = kernels.model_kernels(source)[2].__wrapper_address__()
+        except NotImplementedError as exc:  # a construct the translator does not take: numpy then
+            print(f"backhand: warning: the joint loads run as numpy ({exc})", file=sys.stderr, flush=True)
+            return None
     # ctypes releases the GIL for each call, so the other thread of a trial runs meanwhile
     return ctypes.CFUNCTYPE(None, ctypes.c_double, *[ctypes.c_size_t] * 5)(address)
 
