@@ -17,7 +17,6 @@ from __future__ import annotations
 import ast
 import ctypes
 import sys
-import threading
 from functools import lru_cache
 from pathlib import Path
 
@@ -116,9 +115,6 @@ def kernel_source(module_source: str) -> str:
         "def model_outputs(t, y_at, p_at, x_at, ydot_at, out_at):", *lines, ""])
 
 
-_KERNEL_GUARD = threading.Lock()
-
-
 @lru_cache(maxsize=1)
 def joint_load_kernel():
     """The compiled one-sample joint loads as a C function, or None where the numpy module is
@@ -127,13 +123,12 @@ def joint_load_kernel():
 
     if kernels.compiler() != "llvm":
         return None
-    with _KERNEL_GUARD:
-        source = kernel_source(Path(compiled().__file__).read_text())
-        try:
-            address = kernels.model_kernels(source)[2].__wrapper_address__()
-        except NotImplementedError as exc:  # a construct the translator does not take: numpy then
-            print(f"backhand: warning: the joint loads run as numpy ({exc})", file=sys.stderr, flush=True)
-            return None
+    source = kernel_source(Path(compiled().__file__).read_text())
+    try:  # (model_kernels compiles one source once, whichever thread asks)
+        address = kernels.model_kernels(source)[2].__wrapper_address__()
+    except NotImplementedError as exc:  # a construct the translator does not take: numpy then
+        print(f"backhand: warning: the joint loads run as numpy ({exc})", file=sys.stderr, flush=True)
+        return None
     # ctypes releases the GIL for each call, so the other thread of a trial runs meanwhile
     return ctypes.CFUNCTYPE(None, ctypes.c_double, *[ctypes.c_size_t] * 5)(address)
 
