@@ -73,7 +73,8 @@ def register_session(subparsers) -> None:
     cmd = subparsers.add_parser("session", help="a session of strokes struck where players of each level hit the "
                                                 "face: per-stroke and accumulated elbow load")
     cmd.add_argument("--players", default="recreational,elite",
-                     help="comma list of player levels (recreational, elite) or CSV files of impact places "
+                     help="comma list of player levels (skilled, intermediate, novice; elite, recreational) "
+                          "or CSV files of impact places "
                           "(columns along_mm,across_mm); default recreational,elite")
     cmd.add_argument("--strokes", type=int, default=200, help="strokes per player (default 200)")
     checks.trial_arguments(cmd, default="36", what=": the swing every stroke repeats")

@@ -18,6 +18,17 @@ of the angle (docs/arm.md)::
         - k_p (exp(e_p max(q - q_hi, 0)) - 1) + k_p (exp(e_p max(q_lo - q, 0)) - 1) - c q'
 
 with ``s`` the factor from the chain's sense to section 3.4.2's (the strength tables').
+
+Each generator's torque also has its muscles' short-range stiffness (docs/arm.md): an active
+muscle pulled away from the length it had on the swing's planned path resists at first like a
+spring whose stiffness is proportional to its force, before any reflex, up to a small elastic
+limit ``d_lim``; beyond it the cross-bridges yield and the torque falls back to the generator's::
+
+    T_m = T_gen,m(s q, +-s q') + kappa T_iso,m(s q_plan) max(0, min(d_m, 2 d_lim - d_m))
+
+with ``d_m`` the joint's stretch of that generator's muscles away from the planned angle
+``q_plan`` (the input ``arm.<joint>.planned_rad``; the run without the ball follows it, so the term
+acts only on what the ball changes), ``kappa`` and ``d_lim`` per joint.
 """
 
 from __future__ import annotations
@@ -72,10 +83,22 @@ def joint_torque(asm: Assembly, joint: ArmJoint, angle, rate) -> dict[str, sm.Ex
     """The free joint's torque about its axis, chain sense, split into its parts."""
     p = lambda name: asm.param(f"arm.{joint.angle}.{name}")  # noqa: E731
     s = joint.sign
-    strength = {m: max_voluntary_torque(asm, f"strength.{joint.strength_joint}.{m}", s * angle, sense * s * rate)
-                for m, sense in ((joint.positive, 1), (joint.negative, -1))}
-    active = s * (asm.input(f"activation.{joint.angle}.{joint.positive}") * strength[joint.positive]
-                  - asm.input(f"activation.{joint.angle}.{joint.negative}") * strength[joint.negative])
+    planned = asm.input(f"arm.{joint.angle}.planned_rad")
+    strength, short_range = {}, {}
+    for m, sense in ((joint.positive, 1), (joint.negative, -1)):
+        prefix = f"strength.{joint.strength_joint}.{m}"
+        stretch = -sense * s * (angle - planned)  # > 0: this generator's muscles are lengthened
+        isometric = max_voluntary_torque(asm, prefix, s * planned, 0)
+        # Beyond the elastic limit the cross-bridges detach: over as much stretch again the torque
+        # falls back to the generator's (continuous, so that an integrator's steps need not find a jump).
+        short_range[m] = p("short_range_stiffness_per_rad") * isometric * sm.Max(
+            0, sm.Min(stretch, 2 * p("short_range_limit_rad") - stretch))
+        strength[m] = max_voluntary_torque(asm, prefix, s * angle, sense * s * rate) + short_range[m]
+    activation = {m: asm.input(f"activation.{joint.angle}.{m}") for m in joint.generators()}
+    active = s * (activation[joint.positive] * strength[joint.positive]
+                  - activation[joint.negative] * strength[joint.negative])
+    short = s * (activation[joint.positive] * short_range[joint.positive]
+                 - activation[joint.negative] * short_range[joint.negative])
     k, e = p("passive_stiffness_nm"), p("passive_exponent_per_rad")
     passive = (-k * (sm.exp(e * sm.Max(angle - p("upper_limit_rad"), 0)) - 1)
                + k * (sm.exp(e * sm.Max(p("lower_limit_rad") - angle, 0)) - 1))
@@ -83,7 +106,8 @@ def joint_torque(asm: Assembly, joint: ArmJoint, angle, rate) -> dict[str, sm.Ex
     # A torque from outside the subject's muscles (zero in a run): the handle for inverse dynamics,
     # which solves for the torque that gives the joint the trial's acceleration.
     applied = p("applied_torque_nm")
-    return {"active": active, "passive": passive, "damping": damping, "applied": applied, "generators": strength}
+    return {"active": active, "short_range": short, "passive": passive, "damping": damping, "applied": applied,
+            "generators": strength}
 
 
 def add_distal_arm(asm: Assembly, free: tuple[str, ...]) -> DistalArm:
@@ -124,9 +148,11 @@ def add_distal_arm(asm: Assembly, free: tuple[str, ...]) -> DistalArm:
         for part in ("active", "passive", "damping"):
             asm.add_output(f"arm_{joint.angle}_{part}_torque_nm", parts[part], "N m",
                            "about the joint axis, chain sense")
+        asm.add_output(f"arm_{joint.angle}_short_range_torque_nm", parts["short_range"], "N m",
+                       "the active torque's short-range part, about the joint axis, chain sense")
         for movement, generator in parts["generators"].items():
             asm.add_output(f"arm_{joint.angle}_max_{movement}_torque_nm", generator, "N m",
-                           "the generator's torque at full activation, in its own sense")
+                           "the generator's torque at full activation (short-range part included), in its own sense")
         asm.add_output(f"arm_{joint.angle}_torque_nm", total, "N m")
         asm.add_output(f"arm_{joint.angle}_power_w", total * rate, "W")
         if joint.angle == "forearm_supination":

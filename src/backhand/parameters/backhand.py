@@ -8,6 +8,7 @@ from functools import lru_cache
 
 from backhand.parameters import load
 from backhand.parameters.parameter_set import ParameterSet
+from backhand.parameters.players import PLAYER_LEVEL_CHOICES
 from backhand.parameters.spec import Schema, Spec
 
 SEGMENTS = ("upper_arm", "forearm")
@@ -72,6 +73,9 @@ _ARM = {f"arm.{j}.{name}": spec for j in ARM_JOINTS for name, spec in {
     "passive_stiffness_nm": Spec("nonnegative", "N m", maximum=100.0),
     "passive_exponent_per_rad": Spec("positive", "1/rad", maximum=200.0),
     "damping_nms_rad": Spec("nonnegative", "N m s/rad", maximum=10.0),
+    # Short-range stiffness per unit isometric torque, and its elastic limit (a few degrees at most).
+    "short_range_stiffness_per_rad": Spec("nonnegative", "1/rad", maximum=200.0),
+    "short_range_limit_rad": Spec("positive", "rad", maximum=0.5),
 }.items()}
 _OPTIONS |= {
     "options.arm": Spec("choice", choices=("angle-driven", "torque-driven")),
@@ -80,11 +84,27 @@ _OPTIONS |= {
     "options.reaction_ms": Spec("nonnegative", "ms", maximum=1000.0),
     "options.after_reaction": Spec("choice", choices=("swing-plan", "held")),
     "options.activation_rise_ms": Spec("positive", "ms", maximum=1000.0),
-    "options.grip_tightness": Spec("choice", choices=("loose", "normal", "tight")),
+    "options.grip_tightness": Spec("choice", choices=("preparation", "loose", "normal", "tight")),
     "options.tissue_couple": Spec("bool"),
+    "options.short_range_stiffness": Spec("bool"),
+    "options.player_level": Spec("choice", choices=PLAYER_LEVEL_CHOICES),
+}
+# The preparation for impact: times in ms from impact (onsets at or before it), levels, grip forces.
+_ONSET = Spec("real", "ms", minimum=-2000.0, maximum=0.0,
+              description="when the rise starts, ms from impact: at or before it (<= 0)")
+_GRIP_FORCE = Spec("positive", "N", minimum=0.5, maximum=1000.0)
+_PREPARATION = {
+    "preparation.co_contraction_baseline": Spec("fraction"),
+    "preparation.co_contraction_onset_ms": _ONSET,
+    "preparation.co_contraction_rise_ms": Spec("positive", "ms", maximum=2000.0),
+    "preparation.grip_force_n": _GRIP_FORCE,
+    "preparation.grip_force_baseline_n": _GRIP_FORCE,
+    "preparation.grip_onset_ms": _ONSET,
+    "preparation.grip_rise_ms": Spec("positive", "ms", maximum=2000.0),
+    "preparation.grip_reference_force_n": _GRIP_FORCE,
 }
 SPECS = {**_CHAIN, **_GRIP, **_WOBBLING, "instrument.accelerometer_from_pin_m": Spec("positive", "m", maximum=0.5),
-         **_ARM, **_OPTIONS}
+         **_ARM, **_OPTIONS, **_PREPARATION}
 # The grip values a trial file holds (Table 4.7); the rest of grip.* is the listing's geometry.
 TRIAL_GRIP = ("grip.hypothenar_stiffness_n_m", "grip.thenar_stiffness_n_m", "grip.hypothenar_damping_ns_m2",
               "grip.thenar_damping_ns_m2", "grip.torsion_stiffness_nm_rad", "grip.torsion_damping_nms_rad",

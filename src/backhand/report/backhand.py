@@ -34,6 +34,8 @@ FIGURES = {
                       ["elbow_torque_flexion_nm", "elbow_torque_supination_nm", "elbow_torque_adduction_nm"],
                       "net elbow joint torque"),
     "wrist_force": ("wrist_force.png", "Resultant wrist joint force", ["wrist_force_n"], None),
+    "wrist_angle": ("wrist_angle.png", "Wrist flexion with and without the ball",
+                    ["wrist_flexion_rad", "no_ball_wrist_flexion_rad"], "wrist flexion"),
     "grip_forces": ("grip_forces.png", "Net grip forces at the two eminences",
                     ["grip_hypothenar_force_n", "grip_thenar_force_n"], "net grip force"),
     "frame_acceleration": ("frame_acceleration.png", "Racket head acceleration (the thesis's accelerometer point)",
@@ -53,6 +55,10 @@ def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
     point = summary["point"].replace(",", "_")
     specs["ball_force"] = ("ball_force.png", f"Ball-string force at the struck point {summary['point']}",
                            [f"ball_force_{point}_n"], None)
+    activations = sorted(c for c in series if c.startswith("activation_"))
+    if activations:
+        specs["activations"] = ("activations.png", "Activations of the torque generators around impact",
+                                activations, "activation")
     for key, (name, caption, columns, quantity) in specs.items():
         if columns is None or not all(c in series for c in columns):
             continue

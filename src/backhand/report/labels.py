@@ -61,6 +61,8 @@ EXACT: dict[str, tuple] = {
     "racket_handle_angle_1_rad": ("handle orientation in the hand, angle 1 (last)", "rad", *DEG),
     "ball_force_n": ("ball-string force", "N"),
     "ball_penetration_m": ("ball penetration into the strings", "m", *MM),
+    "wrist_flexion_rad": ("wrist flexion (extension negative)", "rad", *DEG),
+    "no_ball_wrist_flexion_rad": ("wrist flexion, same swing without the ball", "rad", *DEG),
 }
 
 # Families: a pattern with named groups -> (name with {groups}, unit[, display unit, scale]).
@@ -68,6 +70,8 @@ POINT = r"(?P<r>-1|0|1)_(?P<c>-1|0|1)"
 SEGMENT = r"(?P<segment>upper_arm|forearm)"
 PATTERNS: tuple[tuple[str, tuple], ...] = (
     (rf"ball_force_{POINT}_n", ("ball-string force at point {r},{c}", "N")),
+    (r"activation_(?P<dof>forearm_supination|wrist_flexion|wrist_ulnar_deviation)_(?P<movement>[a-z_]+)",
+     ("activation of the {dof} {movement} generator", "")),
     (rf"ball_penetration_{POINT}_m", ("ball penetration at point {r},{c}", "m", *MM)),
     (rf"string_deflection_{POINT}_m", ("string deflection at point {r},{c}", "m", *MM)),
     (r"ball_position_(?P<axis>[xyz])_m", ("ball position, hand axis {axis}", "m")),
@@ -94,7 +98,9 @@ PATTERNS: tuple[tuple[str, tuple], ...] = (
      ("{segment} wobbling mass: {end} spring stretch", "m", *MM)),
 )
 _COMPILED = tuple((re.compile(pattern), entry) for pattern, entry in PATTERNS)
-_WORDS = {"upper_arm": "upper-arm"}
+_WORDS = {"upper_arm": "upper-arm", "forearm_supination": "forearm's", "wrist_flexion": "wrist's",
+          "wrist_ulnar_deviation": "wrist's", "radial_deviation": "radial deviation",
+          "ulnar_deviation": "ulnar deviation"}
 _DISTAL_BODY = {"elbow": "forearm", "wrist": "hand"}
 
 
@@ -168,6 +174,13 @@ SUMMARY_LABELS: dict[str, tuple[str, str]] = {
     "peak_wrist_extension_torque_nm": ("peak net wrist torque in extension", "N m"),
     "torque_driven_joints": ("joints driven by the subject's torque generators after impact", ""),
     "peak_activation": ("peak activation of each torque generator", ""),
+    "player_level": ("player level: how the player holds into impact (trial: the trial's own swing)", ""),
+    "wrist_flexion_at_impact_deg": ("wrist flexion at impact (extension negative)", "deg"),
+    "wrist_flexion_at_30ms_deg": ("wrist flexion 30 ms after impact", "deg"),
+    "wrist_flexion_rate_after_impact_rad_s": ("mean wrist flexion rate over the 30 ms after impact", "rad/s"),
+    "grip_force_at_impact_n": ("grip force at impact (sets the grip's stiffness)", "N"),
+    "co_contraction_at_impact": ("antagonists' activation at impact (the preparation's co-contraction)", ""),
+    "player_swing": ("the swing rebuilt for the player level: what its statements cost", ""),
     "peak_active_torque_nm": ("peak torque of the generators, per torque-driven joint", "N m"),
     "peak_passive_torque_nm": ("peak passive range-of-motion torque, per torque-driven joint", "N m"),
     **{f"no_ball_{key}": (f"{name}, same swing without the ball", unit) for key, (name, unit) in (

@@ -6,8 +6,10 @@ group are integrated together (``backhand.models.backhand.distal_arm``) on the f
 prescribed base. Each free joint is driven by the subject's torque generators times activations:
 
 1. at impact the activations give the joint torques that make the joints follow the trial's
-   motion (inverse dynamics of this same model), with the antagonist at ``options.co_contraction``;
-2. they are held for ``options.reaction_ms`` (no reflex or voluntary torque inside the window);
+   motion (inverse dynamics of this same model), with the antagonist at the preparation's
+   co-contraction (``backhand.simulation.preparation``: ``options.co_contraction`` once risen);
+2. that torque is held for ``options.reaction_ms`` (no reflex or voluntary torque inside the
+   window), the co-contraction following its preparation;
 3. after it, ``options.after_reaction``: ``held`` keeps them, ``swing-plan`` takes them over
    ``options.activation_rise_ms`` (quintic) to the swing's plan, the activations that make the
    joints follow the trial's motion without the ball.
@@ -35,12 +37,15 @@ from backhand.motion.chain import BodyKinematics, ChainParameters, ChainState, c
 from backhand.motion.columns import ELBOW, INDEX
 from backhand.parameters.backhand import defaults
 from backhand.player.strength import load_strength
+from backhand.simulation import preparation
+from backhand.simulation.preparation import quintic_up
 from backhand.simulation.racket_group import _global_ball_velocity, racket_problem
 from backhand.simulation.setup import INPUT_DT, Setup, _gravity, base_inputs
 from backhand.simulation.wobbling import wobbling_problem
 
 ARM_PARAMETERS = ("lower_limit_rad", "upper_limit_rad", "passive_stiffness_nm", "passive_exponent_per_rad",
-                  "damping_nms_rad")  # per free joint, ``arm.<joint>.<name>`` of the parameter set
+                  "damping_nms_rad", "short_range_stiffness_per_rad", "short_range_limit_rad")
+# per free joint, ``arm.<joint>.<name>`` of the parameter set
 
 
 def free_joints(setup: Setup) -> tuple[str, ...]:
@@ -106,6 +111,8 @@ def distal_problem(setup: Setup, chain: ChainState) -> DistalProblem:
                    if f"chain.{name}" in m.parameter_index})
     values.update({f"arm.{j.angle}.{name}": setup.parameters[f"arm.{j.angle}.{name}"] for j in joints
                    for name in ARM_PARAMETERS})
+    if not setup.parameters["options.short_range_stiffness"]:
+        values.update({f"arm.{j.angle}.short_range_stiffness_per_rad": 0.0 for j in joints})
     values.update({f"arm.{j.angle}.applied_torque_nm": 0.0 for j in joints})
     values.update(strength_values(joints, setup.strength))
     tissue = wobbling_problem(setup, chain, "forearm")
@@ -119,6 +126,8 @@ def distal_problem(setup: Setup, chain: ChainState) -> DistalProblem:
             columns |= {f"chain.{joint.angle}": q[:, i], f"chain.{joint.angle}_rate": qd[:, i],
                         f"chain.{joint.angle}_acceleration": qdd[:, i]}
     columns |= {name: np.zeros(len(chain)) for name in activation_names(joints)}
+    # The swing's planned angles, from which the muscles' short-range stretch is counted.
+    columns |= {f"arm.{j.angle}.planned_rad": q[:, INDEX[j.angle]] for j in joints}
     plan = InputPlan(ramps=dict(racket.problem.inputs.ramps), columns=columns, grid_t0=0.0, grid_dt=INPUT_DT)
 
     # The racket and the tissue start as they would on the prescribed arm; the free joints as the trial.
@@ -165,7 +174,7 @@ def generator_torques(problem: Problem, joints: tuple[ArmJoint, ...], states: np
             for mv in j.generators()}
 
 
-def activations_for(joint: ArmJoint, torque: np.ndarray, generators: dict[str, np.ndarray], co_contraction: float,
+def activations_for(joint: ArmJoint, torque: np.ndarray, generators: dict[str, np.ndarray], co_contraction,
                     warnings: list[str] | None = None) -> dict[str, np.ndarray]:
     """Activations of a joint's two generators that give ``torque`` (active, chain sense), with the
     one opposing it at ``co_contraction``. An activation the subject cannot reach is held at 1
@@ -191,21 +200,22 @@ def trial_accelerations(chain: ChainState, joints: tuple[ArmJoint, ...], index: 
     return qdd[index][:, [INDEX[j.angle] for j in joints]]
 
 
-def activations_at_impact(distal: DistalProblem, chain: ChainState, co_contraction: float,
-                          warnings: list[str]) -> dict[str, float]:
-    """The activations that make the free joints start with the trial's accelerations."""
+def activations_at_impact(distal: DistalProblem, chain: ChainState, co_contraction: np.ndarray,
+                          warnings: list[str]) -> dict[str, np.ndarray]:
+    """The activations, on the input grid, that give the free joints the torques that start them
+    with the trial's accelerations, the antagonists at ``co_contraction`` (one value per grid time)."""
     problem, joints = distal.problem, distal.joints
     y0, t0 = problem.initial_state[None, :], np.zeros(1)
     torque = required_torques(problem, joints, y0, t0, trial_accelerations(chain, joints, np.array([0])))
     generators = generator_torques(problem, joints, y0, t0)
     out = {}
     for i, joint in enumerate(joints):
-        out |= {k: float(v[0]) for k, v in activations_for(joint, torque[:, i], generators, co_contraction,
-                                                             warnings).items()}
+        out |= activations_for(joint, np.full(len(co_contraction), torque[0, i]), generators, co_contraction,
+                               warnings)
     return out
 
 
-def swing_plan(setup: Setup, chain: ChainState, distal: DistalProblem, co_contraction: float,
+def swing_plan(setup: Setup, chain: ChainState, distal: DistalProblem, co_contraction: np.ndarray,
                warnings: list[str]) -> dict[str, np.ndarray]:
     """The activations, on the input grid, that make the joints follow the trial's motion without the
     ball: inverse dynamics of the distal model on the states of the angle-driven racket and
@@ -235,37 +245,34 @@ def swing_plan(setup: Setup, chain: ChainState, distal: DistalProblem, co_contra
     generators = generator_torques(problem, distal.joints, states, times)
     plan = {}
     for i, joint in enumerate(distal.joints):
-        plan |= activations_for(joint, torque[:, i], generators, co_contraction, warnings)
+        plan |= activations_for(joint, torque[:, i], generators, co_contraction[:n_steps], warnings)
     # Past the last state (a grid a step longer than the run), the plan holds its last value.
     return {name: np.concatenate([a, np.full(len(chain) - n_steps, a[-1])]) for name, a in plan.items()}
 
 
-def quintic_up(w: np.ndarray) -> np.ndarray:
-    w = np.clip(w, 0.0, 1.0)
-    return w**3 * (10 - 15 * w + 6 * w**2)
-
-
 def activation_columns(setup: Setup, chain: ChainState, distal: DistalProblem, warnings: list[str]
                        ) -> dict[str, np.ndarray]:
-    """Every activation on the input grid: held from impact, then the law after the reaction."""
-    co = float(setup.parameters["options.co_contraction"])
+    """Every activation on the input grid: from impact the torques that start the trial's
+    accelerations, with the antagonists following the preparation's co-contraction; then the law
+    after the reaction."""
+    t = distal.time
+    co = preparation.co_contraction(setup.parameters, t)
     held = activations_at_impact(distal, chain, co, warnings)
     reaction_s = float(setup.parameters["options.reaction_ms"]) * 1e-3
-    t = distal.time
-    columns = {name: np.full(len(t), value) for name, value in held.items()}
     if setup.parameters["options.after_reaction"] == "held" or reaction_s >= t[-1]:
-        return columns
+        return held
     plan = swing_plan(setup, chain, distal, co, warnings)
     rise = quintic_up((t - reaction_s) / (float(setup.parameters["options.activation_rise_ms"]) * 1e-3))
-    return {name: held[name] + (plan[name] - held[name]) * rise for name in columns}
+    return {name: held[name] + (plan[name] - held[name]) * rise for name in held}
 
 
 def fixed_elbow_problem(activations: dict | None = None, q: dict | None = None, u: dict | None = None,
                         changes: dict | None = None, gravity=(0.0, 0.0, -9.81), t_end: float = 0.2,
-                        sample_dt=1e-4) -> Problem:
+                        sample_dt=1e-4, planned: dict | None = None) -> Problem:
     """The distal arm alone on a fixed elbow (rig ``arm-fixed-elbow``): the listing's segments, the
     defaults' joint parameters and the subject's strength; constant activations (default zero),
-    gravity in base axes, start angles and rates by coordinate name (``arm.<joint>``)."""
+    gravity in base axes, start angles and rates by coordinate name (``arm.<joint>``), the planned
+    angles of the short-range stiffness (``arm.<joint>.planned_rad``; default the start angles)."""
     m = rigs.model("arm-fixed-elbow")
     chain = ChainParameters.listing()
     values = {f"chain.{name}": getattr(chain, name) for name in chain.__dataclass_fields__
@@ -273,9 +280,11 @@ def fixed_elbow_problem(activations: dict | None = None, q: dict | None = None, 
     values |= {f"arm.{j.angle}.{name}": defaults()[f"arm.{j.angle}.{name}"] for j in JOINTS for name in ARM_PARAMETERS}
     values |= {f"arm.{j.angle}.applied_torque_nm": 0.0 for j in JOINTS} | strength_values(JOINTS)
     values |= changes or {}
-    plan = InputPlan(constants={f"gravity.{a}": g for a, g in zip("xyz", gravity, strict=True)}
-                     | {name: 0.0 for name in activation_names(JOINTS)} | (activations or {}))
     start = {"arm.forearm_supination": -1.5, "arm.wrist_flexion": 0.1, "arm.wrist_ulnar_deviation": 0.2} | (q or {})
+    # The planned angles default to the start: the short-range stretch is counted from where it begins.
+    planned = {f"arm.{j.angle}.planned_rad": start[f"arm.{j.angle}"] for j in JOINTS} | (planned or {})
+    plan = InputPlan(constants={f"gravity.{a}": g for a, g in zip("xyz", gravity, strict=True)}
+                     | {name: 0.0 for name in activation_names(JOINTS)} | (activations or {}) | planned)
     return Problem(m, m.parameter_vector(values), m.state(start, u or {}), plan, t_end,
                    settings=Settings(rtol=1e-10, atol=1e-12, sample_dt=sample_dt, h_max=1e-3))
 

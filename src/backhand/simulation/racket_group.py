@@ -24,6 +24,7 @@ from backhand.parameters.racket import (
     racket_parameters,
     stringbed_geometry,
 )
+from backhand.simulation.preparation import grip_factor, scaled_grip
 from backhand.simulation.setup import INPUT_DT, Setup, _gravity, base_inputs
 
 
@@ -69,21 +70,6 @@ def racket_initial_speeds(setup: Setup) -> dict[str, float]:
             "racket.handle_angle_3": rates[0], "racket.handle_angle_2": rates[1], "racket.handle_angle_1": rates[2]}
 
 
-# options.grip_tightness: the factor on the grip's stiffnesses (the trial's Table 4.7 grip is
-# "normal"); dampings take its square root, which keeps each spring-damper's damping ratio
-# (docs/arm.md: inferred from grip force raising hand and wrist stiffness, no direct source).
-GRIP_TIGHTNESS = {"loose": 0.5, "normal": 1.0, "tight": 2.0}
-GRIP_STIFFNESSES = ("grip.hypothenar_stiffness_n_m", "grip.thenar_stiffness_n_m", "grip.torsion_stiffness_nm_rad")
-GRIP_DAMPINGS = ("grip.hypothenar_damping_ns_m2", "grip.thenar_damping_ns_m2", "grip.torsion_damping_nms_rad")
-
-
-def tightened_grip(values: dict[str, float], tightness: str) -> dict[str, float]:
-    """The grip's stiffnesses and dampings for a tightness (``loose``, ``normal``, ``tight``)."""
-    factor = GRIP_TIGHTNESS[tightness]
-    return ({k: values[k] * factor for k in GRIP_STIFFNESSES}
-            | {k: values[k] * math.sqrt(factor) for k in GRIP_DAMPINGS})
-
-
 def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> dict[str, float]:
     k, c = contact_coefficients(setup.ball, normal_speed)
     values = racket_parameters(setup.racket)
@@ -97,7 +83,7 @@ def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> d
         values[f"ball.friction_mu.{r}_{col}"] = friction_coefficient(setup.racket, friction_region((r, col)))
     angles = setup.trial.racket_in_hand_orientation_rad
     values.update({f"grip.{k}": float(v) for k, v in setup.grip.items() if k != "ramp_s"})
-    values.update(tightened_grip(values, setup.parameters["options.grip_tightness"]))
+    values.update(scaled_grip(values, grip_factor(setup.parameters)))
     values.update({"grip.frame_angle_3_rad": angles[0], "grip.frame_angle_2_rad": angles[1],
                    "grip.frame_angle_1_rad": angles[2], "grip.handle_twist_rest_rad": angles[0]})
     for eminence in ("hypothenar", "thenar"):

@@ -4,7 +4,7 @@ set (every path ``backhand parameters`` lists), and the time grid of the arm's m
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -12,10 +12,12 @@ import numpy as np
 
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters
+from backhand.motion.player_swing import level_swing
 from backhand.motion.trials import IN_HAND_SPEEDS, Trial, load_trial
 from backhand.parameters.backhand import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
 from backhand.parameters.ball import BALL_SCHEMA, load_ball
 from backhand.parameters.parameter_set import Parameter, ParameterSet
+from backhand.parameters.players import PARAMETER_PATHS, TRIAL, canonical, level_sources, level_values
 from backhand.parameters.racket import (
     RACKET_SCHEMA,
     load_racket,
@@ -92,6 +94,7 @@ class Setup:
     atol: float
     impact: Impact | None = None  # where the ball lands; None: on the particle ``point``
     subject: SubjectFiles | None = None  # a user's player (--subject or the trial file's [subject])
+    swing: dict = field(default_factory=dict)  # what rebuilding the swing for a player level said
 
     def __post_init__(self):
         if self.impact is None:
@@ -151,6 +154,7 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
     geometry = stringbed_geometry(racket_preset)
     impact = face.resolve(geometry, point, impact_mm, default=trial.impact_point)
     parameters = trial_parameters(trial, racket_preset, ball_preset).with_overrides(overrides)
+    parameters, trial, swing = _player_level(parameters, trial, overrides)
     if parameters["options.wobbling_springs"] == "listing":
         parameters = parameters.with_overrides(
             {f"wobbling.{s}.{name}": v for s, (k, c) in LISTING_WOBBLING_SPRINGS.items()
@@ -167,7 +171,21 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
         chain_values["gravity_m_s2"] = 0.0
     chain = ChainParameters(**chain_values)
     return Setup(trial, impact.nearest, racket_preset, ball_preset, parameters, chain, end_ms * 1e-3,
-                 sample_ms * 1e-3, rtol, atol, impact, subject)
+                 sample_ms * 1e-3, rtol, atol, impact, subject, swing)
+
+
+def _player_level(parameters: ParameterSet, trial: Trial, overrides: dict[str, Any]
+                  ) -> tuple[ParameterSet, Trial, dict]:
+    """A player level's preparation (where ``--set`` gave no value of its own) and swing."""
+    level = canonical(parameters["options.player_level"])
+    if level == TRIAL:
+        return parameters, trial, {}
+    values, sources = level_values(level), level_sources(level)
+    chosen = {path: values[name] for name, path in PARAMETER_PATHS.items() if path not in overrides}
+    names = {path: name for name, path in PARAMETER_PATHS.items()}
+    parameters = parameters.with_values(chosen, lambda path: f"player level {level}: {sources[names[path]]}")
+    trial, swing = level_swing(trial, level)
+    return parameters, trial, swing
 
 
 def player_rows(parameters: ParameterSet, subject: SubjectFiles | None) -> list[dict]:

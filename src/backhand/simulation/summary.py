@@ -13,6 +13,8 @@ from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.columns import INDEX
 from backhand.motion.strength_check import strength_check
+from backhand.parameters.players import canonical
+from backhand.simulation.preparation import co_contraction, grip_force_at_impact
 from backhand.simulation.racket_group import _grip_rotation
 from backhand.simulation.setup import Setup
 
@@ -164,6 +166,19 @@ def racket_rotation_in_hand(series: Columns, window_s: float) -> np.ndarray:
     return 2 * np.arctan2(turned[:, :3] @ axis, turned[:, 3])
 
 
+def wrist_summary(setup: Setup, series: Columns) -> dict[str, Any]:
+    """The wrist at and after impact (flexion positive) and the grip force the player meets it with."""
+    time = np.asarray(series["time_s"])
+    flexion, rate = np.asarray(series["wrist_flexion_rad"]), np.asarray(series["wrist_flexion_rate_rad_s"])
+    window = time <= FORCED_FLEXION_WINDOW_S + 1e-12
+    return {"player_level": canonical(setup.parameters["options.player_level"]),
+            "wrist_flexion_at_impact_deg": float(np.degrees(flexion[0])),
+            "wrist_flexion_at_30ms_deg": float(np.degrees(np.interp(FORCED_FLEXION_WINDOW_S, time, flexion))),
+            "wrist_flexion_rate_after_impact_rad_s": float(time_average(time[window], rate[window])),
+            "grip_force_at_impact_n": grip_force_at_impact(setup.parameters),
+            "co_contraction_at_impact": float(co_contraction(setup.parameters, 0.0))}
+
+
 def arm_summary(setup: Setup, series: Columns, no_ball: Columns | None, racket_out: dict,
                 warnings: list[str]) -> dict[str, Any]:
     """What the distal arm does after impact (docs/arm.md): forced wrist flexion, the racket's
@@ -171,6 +186,7 @@ def arm_summary(setup: Setup, series: Columns, no_ball: Columns | None, racket_o
     arm also its peak activations and passive torques."""
     arm = setup.parameters["options.arm"]
     out: dict[str, Any] = {"arm": arm, "forced_wrist_flexion_deg": None, "racket_rotation_in_hand_deg": None}
+    out |= wrist_summary(setup, series)
     extension = -np.asarray(series["wrist_torque_flexion_nm"])
     out["peak_wrist_extension_torque_nm"] = float(max(extension.max(), 0.0))
     if racket_out:

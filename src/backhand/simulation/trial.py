@@ -162,6 +162,10 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     if no_ball_series is not None:
         summary.update(impact_separation(summary, no_ball_series))
     summary.update(arm_summary(setup, columns, no_ball_series, racket_out, summary["warnings"]))
+    if no_ball_series is not None:
+        columns["no_ball_wrist_flexion_rad"] = np.asarray(no_ball_series["wrist_flexion_rad"])
+    if setup.swing:
+        summary["player_swing"] = setup.swing
     parameters = {"trial": setup.trial.number, "trial_name": setup.trial.name, "bundled_trial": setup.trial.bundled,
                   "trial_file": str(setup.trial.file) if setup.trial.file else None,
                   "subject_file": setup.subject.origin if setup.subject is not None else None,

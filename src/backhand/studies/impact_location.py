@@ -19,7 +19,8 @@ from backhand.components.stringbed import POINTS, node_position
 from backhand.errors import InputError
 from backhand.motion.trials import TRIAL_NUMBERS
 from backhand.parameters.racket import stringbed_geometry
-from backhand.simulation.racket_group import GRIP_TIGHTNESS, _grip_rotation
+from backhand.simulation.preparation import GRIP_TIGHTNESS_N
+from backhand.simulation.racket_group import _grip_rotation
 from backhand.simulation.trial import prepare, simulate
 
 KEYS = ("forced_wrist_flexion_deg", "peak_wrist_extension_torque_nm", "racket_rotation_in_hand_deg",
@@ -39,8 +40,8 @@ Progress = Callable[[str], None]
 def check_grips(grips: Iterable[str] | None) -> list[str]:
     grips = list(grips or ("loose", "normal", "tight"))
     for grip in grips:
-        if grip not in GRIP_TIGHTNESS:
-            raise InputError("--grip", f"unknown grip tightness {grip!r}", f"choose from {', '.join(GRIP_TIGHTNESS)}")
+        if grip not in GRIP_TIGHTNESS_N:
+            raise InputError("--grip", f"unknown grip tightness {grip!r}", f"choose from {', '.join(GRIP_TIGHTNESS_N)}")
     return grips
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import csv
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +28,7 @@ import numpy as np
 
 from backhand.errors import InputError
 from backhand.parameters import PRESET_ROOT
+from backhand.parameters.players import LEVELS, level_values
 
 MEASURES = {"mijf_n": "MIJF (N)", "mpst_nm": "MPST (N m)", "mfet_nm": "MFET (N m)"}
 ARM_MEASURES = {"forced_wrist_flexion_deg": "forced wrist flexion (deg)"}
@@ -85,17 +86,27 @@ def player_from_csv(path: Path) -> Player:
                   sources=(("places", str(path)),))
 
 
+def level_player(level: str) -> Player:
+    """A player level of the package's one vocabulary (``skilled``, ``intermediate``, ``novice``):
+    the impact distribution its preset names (presets/players/levels.toml)."""
+    distribution = bundled_players()[level_values(level)["impact_distribution"]]
+    return replace(distribution, name=level, description=f"{level} player: {distribution.description}")
+
+
 def resolve_players(names: list[str]) -> list[Player]:
     bundled = bundled_players()
     players = []
     for name in names:
         if name in bundled:
             players.append(bundled[name])
+        elif name in LEVELS:
+            players.append(level_player(name))
         elif name.endswith(".csv"):
             players.append(player_from_csv(Path(name)))
         else:
             raise InputError("--players", f"unknown player level {name!r}",
-                             f"choose from {', '.join(bundled)}, or give a CSV of places (along_mm,across_mm)")
+                             f"choose from {', '.join((*LEVELS, *bundled))}, "
+                             "or give a CSV of places (along_mm,across_mm)")
     if len({p.name for p in players}) != len(players):
         raise InputError("--players", "a player is named twice", "name each once")
     return players
