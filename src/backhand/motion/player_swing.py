@@ -41,7 +41,7 @@ from backhand.parameters.players import TRIAL, canonical, level_sources, level_v
 DEG = math.pi / 180.0
 POSE_SD_RAD = 0.25 * DEG  # how tightly the level's wrist angle at impact is held (backhand choice)
 RATE_SD_RAD_S = 0.1  # and its rate
-ELEVATION_SD_RAD = 1e-4  # the racket's elevation is the trial's: the same racket pose at impact
+ELEVATION_SD_RAD = 0.01 * DEG  # the racket's elevation is the trial's: the same racket pose at impact
 SWING_VERSION = "1"  # bump when the way a level changes the reconstruction changes
 
 

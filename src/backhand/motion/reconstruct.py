@@ -263,6 +263,10 @@ def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters)
 
     result = least_squares(residuals, _START, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=5000)
     constraint = np.abs(result.fun[:12]).max() / HARD_WEIGHT
+    if constraint > 1e-6:  # tight priors (a player level's wrist) pull it off: the least change that meets it
+        result.x = _meet_impact(result.x, targets, params)
+        result.fun = residuals(result.x)
+        constraint = np.abs(result.fun[:12]).max() / HARD_WEIGHT
     if constraint > 1e-6:
         raise InputError("trial", f"no arm pose reaches the impact point (misses by {constraint:.2g})",
                          "check the impact point and racket")
@@ -503,6 +507,12 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
     """The least change to the solved pose and rates that meets the impact conditions exactly
     (the solve itself meets them to the weight's few micrometres): Gauss-Newton steps of least
     norm on the pose, then the rates' least-norm correction (:func:`_nearest_rates`)."""
+    pose = _meet_impact(pose, targets, params)
+    return pose, _nearest_rates(_values(pose), rates, targets, priors, params, _impact_point_offset(targets, params))
+
+
+def _meet_impact(pose: np.ndarray, targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
+    """Gauss-Newton steps of least norm on the pose until it meets the impact pose exactly."""
     offset = _impact_point_offset(targets, params)
     zeros = np.zeros((_N_POSE + 1, N_SIGNALS))
     for _ in range(4):
@@ -515,7 +525,7 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
         misses = [_impact_residuals(hand.rotation[k], positions[k], x, targets) for k, x in enumerate(candidates)]
         jacobian = np.column_stack([(m - misses[0]) / h for m, h in zip(misses[1:], step, strict=True)])
         pose = pose - np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
-    return pose, _nearest_rates(_values(pose), rates, targets, priors, params, offset)
+    return pose
 
 
 def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainParameters, pose0: np.ndarray,
