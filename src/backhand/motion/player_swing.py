@@ -7,7 +7,7 @@ become the level's pose and rate, held tightly, and for a wrist moving into flex
 statement "the wrist extends up to impact" is dropped (it describes skilled players); the racket's
 elevation, the one racket angle the reconstruction chooses, is held at the trial's. What the
 other statements then cost (the racket no longer in line with the forearm, say) is in the swing's
-``info``. A reconstruction takes 15-30 s; each is kept in the cache folder (one per trial, level
+``info``. A reconstruction takes 15-90 s; each is kept in the cache folder (one per trial, level
 and builder version). A measured swing (a user's capture) is never rebuilt."""
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def level_swing(trial: Trial, level: str) -> tuple[Trial, dict]:
     path = _cache_path(trial, level)
     if not path.exists():
         print(f"backhand: rebuilding trial {trial.label}'s swing for the {level} player (once per machine, "
-              "15-30 s)", file=sys.stderr, flush=True)
+              "15-90 s)", file=sys.stderr, flush=True)
         priors, constraints = level_priors_and_constraints(trial, level)
         rec = reconstruct(trial_targets(trial), priors, constraints=constraints)
         info = {"constraint_excess": rec.info["constraint_excess"],

@@ -511,11 +511,14 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
     return pose, _nearest_rates(_values(pose), rates, targets, priors, params, _impact_point_offset(targets, params))
 
 
+MAX_POSE_STEP_RAD = 0.1  # a Gauss-Newton step on the pose is cut to this (far from a solution, or near a singular pose)
+
+
 def _meet_impact(pose: np.ndarray, targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
     """Gauss-Newton steps of least norm on the pose until it meets the impact pose exactly."""
     offset = _impact_point_offset(targets, params)
     zeros = np.zeros((_N_POSE + 1, N_SIGNALS))
-    for _ in range(4):
+    for _ in range(40):
         step = 1e-7 * np.maximum(1.0, np.abs(pose))
         candidates = np.vstack([pose, pose + np.diag(step)])
         state = chain_state(np.zeros(len(candidates)), np.array([_values(x) for x in candidates]), zeros, zeros,
@@ -524,7 +527,10 @@ def _meet_impact(pose: np.ndarray, targets: ImpactTargets, params: ChainParamete
         positions = hand.point(offset).position
         misses = [_impact_residuals(hand.rotation[k], positions[k], x, targets) for k, x in enumerate(candidates)]
         jacobian = np.column_stack([(m - misses[0]) / h for m, h in zip(misses[1:], step, strict=True)])
-        pose = pose - np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
+        if np.abs(misses[0]).max() < 1e-13:
+            break
+        step = np.linalg.pinv(jacobian, rcond=1e-10) @ misses[0]
+        pose = pose - step * min(1.0, MAX_POSE_STEP_RAD / max(float(np.abs(step).max()), 1e-300))
     return pose
 
 
@@ -554,7 +560,7 @@ def _solve_constrained(targets: ImpactTargets, priors: Priors, params: ChainPara
         return np.column_stack([(r[0] - base) / h for r, h in zip(rows[1:], step, strict=True)])
 
     fit = least_squares(residuals, x0, jac=jacobian if jacobian_kind == "batched" else "2-point",
-                        bounds=(lower, upper), x_scale="jac", max_nfev=300,
+                        bounds=(lower, upper), x_scale="jac", max_nfev=600,
                         xtol=1e-10, ftol=1e-10)
     pose, rates, shape = _split(fit.x, ramp)
     pose, rates = _polish(pose, rates, targets, priors, params)

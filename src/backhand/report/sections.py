@@ -46,7 +46,9 @@ KEY_FIGURES = {
 # The impact against the swing (simulation.summary.impact_separation): rows of the table.
 IMPACT_ROWS = ("mijf_n", "mfet_nm", "magnitude_mfet_nm", "mpst_nm", "magnitude_mpst_nm", "peak_grip_hypothenar_n",
                "peak_grip_thenar_n", "mean_grip_hypothenar_n", "mean_grip_thenar_n")
-ARM_KEYS = ("forced_wrist_flexion_deg", "racket_rotation_in_hand_deg", "peak_wrist_extension_torque_nm")
+ARM_KEYS = ("forced_wrist_flexion_deg", "wrist_flexion_at_impact_deg", "wrist_flexion_at_30ms_deg",
+            "wrist_flexion_rate_after_impact_rad_s", "racket_rotation_in_hand_deg", "peak_wrist_extension_torque_nm",
+            "grip_force_at_impact_n", "co_contraction_at_impact")
 ARM_TABLES = ("peak_activation", "peak_active_torque_nm", "peak_passive_torque_nm")
 
 
@@ -97,9 +99,13 @@ def what_was_run(summary: Mapping[str, Any], options: Mapping[str, Any], compara
     body = ("the bundled subject (Yeadon inertia, Table 4.2 lengths)" if options.get("options.body") == "subject"
             else "the listing's INPUT block (Appendix 1)")
     arm = summary.get("arm", options.get("options.arm", "angle-driven"))
-    arm_words = ("angle-driven throughout (the thesis's)" if arm == "angle-driven" else
+    arm_words = ("angle-driven throughout (the thesis's: the wrist follows the trial's motion after impact, "
+                 "so the reconstructed motion, not the ball, sets the arm's loads then)" if arm == "angle-driven" else
                  "torque-driven from impact: " + ", ".join(summary.get("torque_driven_joints") or []) +
                  " answer the ball with the subject's strength (docs/arm.md)")
+    level = summary.get("player_level", "trial")
+    player = ("the trial's own swing and the default preparation" if level == "trial" else
+              f"the {level} player's preparation and swing (rebuilt to meet the same racket; docs/arm.md)")
     trial = summary.get("trial", "?") if summary.get("bundled_trial", True) else summary.get("trial_name", "?")
     where = (f"at {e(summary['impact_mm'][0])}, {e(summary['impact_mm'][1])} mm (along, across) from the stringbed "
              "centre" if summary.get("impact_mm") else f"at stringbed point <code>{e(summary.get('point'))}</code>")
@@ -108,6 +114,7 @@ def what_was_run(summary: Mapping[str, Any], options: Mapping[str, Any], compara
         ("Equipment", f"racket <code>{e(summary.get('racket'))}</code>, ball struck {where}; racket, ball and "
                       "grip parameters borrowed from the thesis's fits (chapter 5, Table 4.7)"),
         ("Body", f"arm segments from {body}; the arm after impact {e(arm_words)}"),
+        ("Player", e(player)),
     ]
     if comparable:
         lines.append(("Differs", e(comparable)))
