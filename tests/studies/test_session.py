@@ -86,3 +86,16 @@ def test_command_line_session_json_shape(tmp_path):
     assert "accumulated" in elite
     for name in ("strokes.nc", "strokes.csv", "face.png", "distributions.png", "session.json"):
         assert (tmp_path / "s" / name).stat().st_size > 0
+
+
+def test_level_names_give_their_impact_distribution_and_a_hold_sets_the_level():
+    skilled, novice = session.resolve_players(["skilled", "novice"])
+    elite, recreational = (session.bundled_players()[n] for n in ("elite", "recreational"))
+    assert (skilled.mean_mm, skilled.sd_mm) == (elite.mean_mm, elite.sd_mm)
+    assert (novice.mean_mm, novice.sd_mm) == (recreational.mean_mm, recreational.sd_mm)
+    places = np.zeros((2, 2))
+    spec = session.session_spec(places, load_trial(36), None, None, "torque-driven", hold="skilled")
+    assert spec.fixed == {"options.player_level": "skilled"}
+    assert session.session_spec(places, load_trial(36), None, None, "torque-driven").fixed == {}
+    with pytest.raises(InputError, match="--hold"):
+        session.run_session([skilled], 1, load_trial(36), hold="pro", backend="serial")

@@ -81,6 +81,9 @@ def register_session(subparsers) -> None:
     cmd.add_argument("--racket", help="racket preset or .toml file (default: the trial's)")
     cmd.add_argument("--arm", help=checks.ARM_HELP)
     cmd.add_argument("--seed", type=int, default=0, help="random seed of the impact places (default 0)")
+    cmd.add_argument("--hold", metavar="LEVEL",
+                     help="how every stroke is held: a player level (skilled, intermediate, novice) whose "
+                          "preparation and swing the strokes use, as options.player_level; default the trial's own")
     cmd.add_argument("--out", metavar="DIR", help="write strokes.nc, strokes.csv, session.json and two figures here")
     _where_arguments(cmd, "session")
     cmd.set_defaults(handler=_session)
@@ -99,6 +102,10 @@ def _session(args) -> int:
         from backhand.errors import InputError
 
         raise InputError("--players", "no player given", "give e.g. recreational,elite")
+    if args.hold:
+        from backhand.parameters.players import canonical
+
+        canonical(args.hold, "--hold")  # refused before any work
     arm = checks.arm(args.arm).get("options.arm", "angle-driven")
     out = check_folder("--out", args.out)
     _need_xarray()
@@ -110,7 +117,8 @@ def _session(args) -> int:
     report, dataset, strokes = _with_bar(1 + args.strokes * len(players), "session", lambda progress: (
         session.run_session(players, args.strokes, trial, trial_file=args.trial_file,
                             subject_file=subject.origin if subject is not None else None, racket=args.racket, arm=arm,
-                            seed=args.seed, out=out / "strokes.nc" if out else None, resume=args.resume,
+                            seed=args.seed, out=out / "strokes.nc" if out else None, hold=args.hold,
+                            resume=args.resume,
                             backend=backend, workers=args.workers, progress=progress)))
     if out is not None:
         import json
@@ -134,7 +142,8 @@ def _session(args) -> int:
 
 
 def _session_text(report: dict) -> str:
-    lines = [f"trial {report['trial']}, {report['racket']}, {report['arm']} arm; centre impact: "
+    lines = [f"trial {report['trial']}, {report['racket']}, {report['arm']} arm, held as {report['hold']}; "
+             "centre impact: "
              + ", ".join(f"{k} {v:.4g}" for k, v in report["centre_impact"].items())]
     for name, p in report["players"].items():
         lines.append(f"{name} ({p['strokes']} strokes, {p['failed']} failed):")

@@ -28,7 +28,7 @@ import numpy as np
 
 from backhand.errors import InputError
 from backhand.parameters import PRESET_ROOT
-from backhand.parameters.players import LEVELS, level_values
+from backhand.parameters.players import LEVELS, TRIAL, canonical, level_values
 
 MEASURES = {"mijf_n": "MIJF (N)", "mpst_nm": "MPST (N m)", "mfet_nm": "MFET (N m)"}
 ARM_MEASURES = {"forced_wrist_flexion_deg": "forced wrist flexion (deg)"}
@@ -138,7 +138,9 @@ def modelled_reach(racket: str | None, trial) -> tuple[float, float, float, floa
 
 
 def session_spec(places: np.ndarray, trial, trial_file: str | None, racket: str | None, arm: str,
-                 subject_file: str | None = None):
+                 subject_file: str | None = None, hold: str | None = None):
+    """The session's one sweep: the places on one swing; ``hold``: a player level whose preparation
+    and swing every stroke uses (``options.player_level``), None for the trial's own."""
     from backhand.studies.sweep import parse_spec
 
     base: dict[str, Any] = {"trial_file": trial_file} if trial_file else {"trial": trial.number}
@@ -148,7 +150,8 @@ def session_spec(places: np.ndarray, trial, trial_file: str | None, racket: str 
         base["racket"] = racket
     base["arm"] = arm
     base["baseline"] = arm == "torque-driven"  # forced flexion is measured against the no-ball run
-    return parse_spec({"sweep": base, "grid": {"impact_mm": places.tolist()}})
+    fixed = {"options.player_level": hold} if hold else {}
+    return parse_spec({"sweep": base, "set": fixed, "grid": {"impact_mm": places.tolist()}})
 
 
 def percentiles(values: np.ndarray) -> list[float] | None:
@@ -194,14 +197,16 @@ def player_strokes(dataset, slices: dict[str, slice]) -> dict[str, dict[str, np.
 
 def run_session(players: list[Player], strokes: int, trial, *, trial_file: str | None = None,
                 subject_file: str | None = None, racket: str | None = None, arm: str = "angle-driven", seed: int = 0,
-                out: Path | None = None,
+                out: Path | None = None, hold: str | None = None,
                 resume: bool = False, backend: str = "local", workers: int | None = None, progress=None):
     """Every player's ``strokes`` on one swing, as one sweep (journaled in ``out`` if given, so an
-    interrupted session resumes); returns the report and the Dataset of every stroke."""
+    interrupted session resumes); returns the report and the Dataset of every stroke. ``hold``: the
+    player level whose preparation and swing the strokes share (docs/arm.md), None: the trial's."""
     from backhand.studies.sweep import run_sweep
 
     if not 1 <= strokes <= MAX_STROKES:
         raise InputError("--strokes", f"{strokes} is not a number of strokes", f"give 1 to {MAX_STROKES}")
+    hold = canonical(hold, "--hold") if hold else None
     reach = modelled_reach(racket, trial)
     rng = np.random.default_rng(seed)
     places, slices, off_model, start = [np.zeros((1, 2))], {}, {}, 1  # first: the centre impact
@@ -210,7 +215,8 @@ def run_session(players: list[Player], strokes: int, trial, *, trial_file: str |
         places.append(drawn)
         slices[player.name] = slice(start, start + strokes)
         start += strokes
-    spec = session_spec(np.concatenate(places), trial, trial_file, racket, arm, subject_file)
+    spec = session_spec(np.concatenate(places), trial, trial_file, racket, arm, subject_file,
+                        None if hold == TRIAL else hold)
     result = run_sweep(spec, out, resume=resume, backend=backend, workers=workers, progress=progress)
     ds = result.dataset
     centre = {k: float(ds[k].values[0]) for k in MEASURES}
@@ -220,6 +226,7 @@ def run_session(players: list[Player], strokes: int, trial, *, trial_file: str |
     by_player = player_strokes(ds, slices)
     report = {"players": {p.name: summarise(p, by_player[p.name], centre, off_model[p.name], arm) for p in players},
               "trial": trial.ref, "racket": racket or trial.racket, "arm": arm, "seed": seed,
+              "hold": hold or TRIAL,
               "centre_impact": centre, "threshold_rule": THRESHOLD_SOURCE,
               "modelled_face_mm": {"along": list(reach[:2]), "across": list(reach[2:])},
               "runs": result.runs, "failed": result.failed, "wall_s": result.wall_s}
