@@ -1,5 +1,7 @@
 """The one parameter set: every listed path is accepted by --set, validated by its spec; others refused."""
 
+import re
+
 import pytest
 
 from backhand import InputError
@@ -54,3 +56,15 @@ def test_the_friction_law_can_be_set_as_docs_say():
 def test_optional_preset_fields_are_validated():
     with pytest.raises(InputError, match="reference.unstrung_mass_kg"):
         load_racket("lm8-57", {"reference.unstrung_mass_kg": "banana"})
+
+
+@pytest.mark.parametrize("typed, meant", [
+    ("racket.stringbed.tension", "racket.stringbed.initial_tension_n"),  # a word of the name
+    ("options.player_levle", "options.player_level"),  # letters swapped
+    ("chain.forearm_lenght_m", "chain.forearm_length_m"),
+    ("ball.mass", "ball.mass_kg"),  # the unit left off
+    ("optons.arm", "options.arm"),  # the parent mistyped
+])
+def test_a_mistyped_path_is_refused_with_what_it_meant(typed, meant):
+    with pytest.raises(InputError, match=f"did you mean [^)]*{re.escape(meant)}"):
+        sim.prepare(36, overrides={typed: 1.0})

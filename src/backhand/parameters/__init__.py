@@ -28,6 +28,7 @@ from typing import Any
 from backhand.errors import InputError
 from backhand.parameters.spec import Schema as Schema
 from backhand.parameters.spec import Spec as Spec
+from backhand.parameters.spec import near_misses
 
 PRESET_ROOT = resources.files("backhand.parameters") / "presets"
 
@@ -64,8 +65,10 @@ class Preset:
         sources = dict(self.sources)
         for path, value in overrides.items():
             if path not in schema.specs and path not in schema.optional:
+                close = near_misses(path, [*schema.specs, *schema.optional])
                 raise InputError(prefix + path, f"no such parameter in a {self.kind} preset",
-                                 "`backhand parameters --json` lists the parameter paths")
+                                 f"did you mean {', '.join(prefix + c for c in close)}?" if close
+                                 else "`backhand parameters --json` lists the parameter paths")
             values[path] = schema.check(path, value, prefix + path)
             sources[path] = "user override"
         return Preset(self.name, self.kind, values, sources, self.description, self.origin)

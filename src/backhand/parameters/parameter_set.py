@@ -8,14 +8,13 @@ which validates every value by the spec of its path and refuses a path it does n
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from backhand.errors import InputError
 from backhand.parameters import Preset
-from backhand.parameters.spec import Schema, Spec
+from backhand.parameters.spec import Schema, Spec, near_misses
 
 
 @dataclass(frozen=True)
@@ -61,7 +60,7 @@ class ParameterSet(Mapping):
             raise self.unknown(path) from None
 
     def unknown(self, path: str) -> InputError:
-        close = difflib.get_close_matches(path, list(self._entries), n=3, cutoff=0.6)
+        close = near_misses(path, self._entries)
         fix = (f"did you mean {', '.join(close)}?" if close
                else "`backhand parameters --json` lists every path")
         return InputError(path, "not a parameter of this simulation", fix)

@@ -3,8 +3,9 @@ paths a kind of preset must hold (:class:`Schema`)."""
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -113,3 +114,17 @@ class Schema:
         an error names ``field`` (default: the path)."""
         spec = self.spec(path)
         return spec.check(field or path, value) if spec else value
+
+
+def near_misses(path: str, known: Iterable[str], n: int = 3) -> list[str]:
+    """The known paths a mistyped ``path`` most likely meant: under the same parent, the last parts
+    closest in spelling and those holding every word given (``stringbed.tension`` ->
+    ``stringbed.initial_tension_n``); else the closest whole paths."""
+    known = sorted(known)
+    parent, _, last = path.rpartition(".")
+    siblings = {k.rpartition(".")[2]: k for k in known if k.rpartition(".")[0] == parent}
+    close = difflib.get_close_matches(last, list(siblings), n=n, cutoff=0.75)
+    words = [w for w in last.split("_") if len(w) > 2]
+    holding = [name for name in siblings if words and all(w in name for w in words)]
+    found = [siblings[name] for name in dict.fromkeys(close + sorted(holding, key=len))]
+    return found[:n] if found else difflib.get_close_matches(path, known, n=n, cutoff=0.6)
