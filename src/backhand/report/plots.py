@@ -99,7 +99,9 @@ def series_figure(series: pd.DataFrame, columns: Sequence[str], title: str, quan
         ax.plot(t, series[column].to_numpy(dtype=float) * lb.scale, lw=1.4, label=lb.name)
     _shade_impact(ax, contact_time_ms)
     ax.set_xlabel(label("time_s").axis())
-    ax.set_ylabel(labels[0].axis() if len(columns) == 1 or quantity is None else f"{quantity} ({units.pop()})")
+    unit = units.pop()
+    ax.set_ylabel(labels[0].axis() if len(columns) == 1 or quantity is None
+                  else f"{quantity} ({unit})" if unit else quantity)
     ax.set_title(title, fontsize=10)
     ax.set_xlim(t[0], t[-1])
     ax.grid(alpha=0.3)
