@@ -13,6 +13,7 @@ fix); 3 a run that failed numerically (one line: what failed, when, the paramete
 from __future__ import annotations
 
 import argparse
+import difflib
 import os
 import re
 import signal
@@ -56,8 +57,19 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"backhand: error: {message}\n")
 
 
+DESCRIPTION = ("Simulate the first 50 ms after a tennis ball meets the racket in a one-handed backhand\n"
+               "(Glynn 2007's model) and report how hard the impact loads the elbow.")
+EXAMPLES = """examples:
+  backhand simulate --trial 36 --out results        the main job: summary, series, figures, report.html
+  backhand simulate --trial 36 --arm torque-driven --set options.player_level=skilled --json
+  backhand study impact-location --trial 36 --plot where.png
+
+`backhand COMMAND --help` tells more; docs/README.md lists the documentation."""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="backhand", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="backhand", description=DESCRIPTION, epilog=EXAMPLES,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"backhand {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for module in COMMAND_MODULES:
@@ -75,6 +87,35 @@ def _joined_negative_values(argv: list[str]) -> list[str]:
         else:
             out.append(arg)
     return out
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices
+    return {}
+
+
+def misspelt_option(parser: argparse.ArgumentParser, argv: list[str]) -> str | None:
+    """An option the chosen command does not have, with the ones it most likely meant
+    (``simulate --trail 36``: argparse would only say that --trial is required)."""
+    command = parser
+    for arg in argv:  # the command words come first
+        if arg not in _subcommands(command):
+            break
+        command = _subcommands(command)[arg]
+    known = [s for action in command._actions for s in action.option_strings if s.startswith("--")]
+    for arg in argv:
+        if arg == "--":
+            break
+        name = arg.split("=", 1)[0]
+        if not name.startswith("--") or name in known or any(k.startswith(name) for k in known):
+            continue  # argparse takes a unique prefix too
+        close = (difflib.get_close_matches(name, known, n=2, cutoff=0.75)
+                 or difflib.get_close_matches(name, known, n=1, cutoff=0.6))
+        fix = f"did you mean {' or '.join(close)}?" if close else f"see `{command.prog} --help`"
+        return f"{command.prog}: unknown option {name} ({fix})"
+    return None
 
 
 def _option_names(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, tuple[str, bool]]:
@@ -119,7 +160,11 @@ def _on_sigterm(signum, frame):
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(_joined_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    argv = _joined_negative_values(sys.argv[1:] if argv is None else list(argv))
+    misspelt = misspelt_option(parser, argv)
+    if misspelt:
+        parser.exit(EXIT_INPUT, f"backhand: error: {misspelt}\n")
+    args = parser.parse_args(argv)
     previous = None
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)

@@ -14,6 +14,7 @@ def register(subparsers) -> None:
     cmd = subparsers.add_parser("animate", help="stick-figure animation of a trial in three views (GIF or MP4)")
     checks.trial_arguments(cmd, what="; with --from, which run of the folder (its number or name)")
     checks.impact_arguments(cmd)
+    cmd.add_argument("--racket", help="racket preset or .toml file (default: the trial's)")
     cmd.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                      help="override a parameter by path, as for simulate")
     cmd.add_argument("--end-ms", type=float, default=50.0, help="simulated time after impact (default 50)")
@@ -45,9 +46,9 @@ def _animate(args) -> int:
     started = time.perf_counter()
     if args.source:
         if args.point or args.impact_mm or args.set or args.arm or args.end_ms != 50.0 or args.subject \
-                or args.trial_file:
-            raise InputError("--from", "a finished run cannot take --point, --impact-mm, --set, --arm, --end-ms, "
-                             "--subject or --trial-file", "drop them, or simulate afresh instead of --from")
+                or args.trial_file or args.racket:
+            raise InputError("--from", "a finished run cannot take --point, --impact-mm, --racket, --set, --arm, "
+                             "--end-ms, --subject or --trial-file", "drop them, or simulate afresh instead of --from")
         run = animate.run_from_folder(Path(args.source), args.trial)
     else:
         if args.trial is None and args.trial_file is None:
@@ -57,7 +58,7 @@ def _animate(args) -> int:
         from backhand.simulation.trial import prepare, simulate
 
         trial = checks.load_trial_arg(args)
-        setup = prepare(trial, point=args.point, impact_mm=args.impact_mm,
+        setup = prepare(trial, racket=args.racket, point=args.point, impact_mm=args.impact_mm,
                         overrides=parse_assignments(args.set) | checks.arm(args.arm),
                         end_ms=args.end_ms, subject=checks.subject_arg(args, trial))
         print(f"backhand: simulating trial {trial.label} ...", file=sys.stderr)  # after the inputs are checked

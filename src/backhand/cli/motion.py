@@ -15,7 +15,8 @@ def register(subparsers) -> None:
     commands = motion.add_subparsers(dest="motion_command", required=True)
 
     c = commands.add_parser("from-c3d", help="C3D markers -> the chain's joint angles (Appendix 2 model)")
-    c.add_argument("file", metavar="FILE.c3d")
+    c.add_argument("file", metavar="FILE.c3d", help="the motion capture: markers of the Appendix 2 model, ball "
+                   "markers optional (docs/own-trial.md)")
     c.add_argument("--static", metavar="STATIC.c3d", default=None, help="static trial: segment lengths")
     c.add_argument("--subject", metavar="FILE", default=None, help="TOML with a [marker_model] table in mm")
     g = c.add_mutually_exclusive_group()

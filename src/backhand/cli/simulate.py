@@ -23,7 +23,8 @@ def register(subparsers) -> None:
     sim.add_argument("--sample-ms", type=float, default=0.5, help="output interval (default 0.5, as chapter 6)")
     sim.add_argument("--rtol", type=float, default=1e-7, help="relative tolerance (listing RELERR 1e-7)")
     sim.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (listing ABSERR 1e-8)")
-    sim.add_argument("--out", metavar="DIR", help="write time series (CSV, Parquet), summary and figures here")
+    sim.add_argument("--out", metavar="DIR", help="write report.html, the time series (CSV, Parquet, NetCDF), the "
+                     "summary (JSON) and the figures here")
     sim.add_argument("--ensemble", type=int, metavar="N",
                      help="also run N plausible reconstructions of the trial's motion and report each loading "
                           "measure's 5, 50, 95 %% values (mpst_range_nm, ...)")
