@@ -37,7 +37,7 @@ def simulate(trial: int | str | Path | Trial = 36, *, racket: str | Path | None 
              arm: str | None = None,
              overrides: dict[str, Any] | None = None, end_ms: float = 50.0, sample_ms: float = 0.5,
              rtol: float = 1e-7, atol: float = 1e-8, signs: str = "chain", no_ball_baseline: bool = True,
-             out: str | Path | None = None) -> BackhandResult:
+             out: str | Path | None = None, subject: str | Path | None = None) -> BackhandResult:
     """One full-backhand run, as ``backhand simulate``: the trial with its own racket and point
     unless given (``impact_mm``: any place on the strings, along and across from the centre in mm),
     ``overrides`` by parameter path (what ``--set`` takes), ``arm`` ``"torque-driven"``
@@ -45,7 +45,8 @@ def simulate(trial: int | str | Path | Trial = 36, *, racket: str | Path | None 
     the chain's convention (supination positive) or the thesis's (pronation positive).
     ``no_ball_baseline=False`` skips the second run without the ball (the ``no_ball_*`` and
     ``impact_increment_*`` keys), halving the time. With ``out`` every file of ``--out`` is written
-    there as well, and ``summary["outputs"]`` names them.
+    there as well, and ``summary["outputs"]`` names them. ``subject``: a player's subject or
+    measurement file (``--subject``; docs/own-trial.md), else the trial file's, else the thesis's.
 
     Returns the result: ``summary`` (a dict, the keys of ``--json``), ``series`` (a DataFrame, one
     row per sample, units in the column names), ``parameters`` and ``timings``."""
@@ -53,7 +54,8 @@ def simulate(trial: int | str | Path | Trial = 36, *, racket: str | Path | None 
     if arm is not None:
         overrides["options.arm"] = arm  # checked against its choices with every other override
     setup = prepare(load_trial(trial), racket=None if racket is None else str(racket), point=point,
-                    impact_mm=impact_mm, overrides=overrides, end_ms=end_ms, sample_ms=sample_ms, rtol=rtol, atol=atol)
+                    impact_mm=impact_mm, overrides=overrides, end_ms=end_ms, sample_ms=sample_ms, rtol=rtol, atol=atol,
+                    subject=subject)
     result = _simulate_setup(setup, no_ball_baseline=no_ball_baseline)
     result.summary = in_sign_convention(result.summary, signs)
     if out is not None:

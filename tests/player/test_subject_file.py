@@ -112,3 +112,15 @@ def test_parameters_lists_the_players_values_with_sources(tmp_path, capsys):
     assert rows["strength.elbow.flexion.t0_nm"]["source"].count("strong.toml") == 1
     assert rows["chain.thorax_to_shoulder_m"]["source"].startswith("Appendix 1")  # not the player's
     assert np.isfinite(rows["chain.upper_arm_inertia_1_kg_m2"]["value"])
+
+
+def test_the_python_api_takes_a_player_as_the_command_does(tmp_path):
+    import backhand
+
+    path = _player(tmp_path)
+    result = backhand.simulate(36, end_ms=2, no_ball_baseline=False, subject=path)
+    chain = prepare(36, subject=path).chain
+    assert result.parameters["options"]["options.body"] == "subject"
+    assert result.parameters["subject_file"] and result.parameters["grip"] is not None
+    hand = next(row for row in result.parameters["parameter_set"] if row["path"] == "chain.hand_mass_kg")
+    assert hand["value"] == pytest.approx(chain.hand_mass_kg, rel=1e-12)

@@ -114,33 +114,44 @@ def bundled_names(kind: str) -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+# What a user's file of each kind is called in a refusal (the bundled ones are presets).
+_FILE_NOUNS = {"trials": "trial file", "rackets": "racket file", "balls": "ball file", "subjects": "measurement file",
+               "strength": "strength file", "players": "player-level file", "defaults": "defaults file"}
+
+
+def _noun(kind: str) -> str:
+    return _FILE_NOUNS.get(kind, f"{kind} preset file")
+
+
 def _regular_file(kind: str, text: str, path: Path) -> None:
     """Refuse, without opening it, a preset path that is missing or not a plain file (a folder or
     a FIFO would fail or block later with a misleading message)."""
+    noun = _noun(kind)
     try:
         mode = path.stat().st_mode
     except FileNotFoundError:
-        raise InputError(kind, f"preset file {text!r} does not exist", "check the path") from None
+        raise InputError(noun, f"{text!r} does not exist", "check the path") from None
     except OSError as exc:
-        raise InputError(kind, f"cannot read preset file {text!r}: {exc.strerror}", "check the path") from None
+        raise InputError(noun, f"cannot read {text!r}: {exc.strerror}", "check the path") from None
     if stat.S_ISDIR(mode):
-        raise InputError(kind, f"{text!r} is a folder, not a preset file", "give the path of a .toml file")
+        raise InputError(noun, f"{text!r} is a folder, not a {noun}", "give the path of a .toml file")
     if not stat.S_ISREG(mode):
-        raise InputError(kind, f"{text!r} is not a regular file (a pipe or device)", "give the path of a .toml file")
+        raise InputError(noun, f"{text!r} is not a regular file (a pipe or device)", "give the path of a .toml file")
 
 
 def _decode(kind: str, text: str, raw: bytes) -> dict[str, Any]:
     """A preset's bytes to its table; undecodable or malformed text is an InputError with its line."""
+    noun = _noun(kind) if text.endswith(".toml") else f"{kind} preset"
     try:
         body = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw[:exc.start].count(b"\n") + 1
-        raise InputError(kind, f"preset {text!r} is not UTF-8 text (byte {exc.start}, line {line})",
+        raise InputError(noun, f"{text!r} is not UTF-8 text (byte {exc.start}, line {line})",
                          "save the file as UTF-8") from None
     try:
         return tomllib.loads(body)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(kind, f"preset {text!r} is not valid TOML: {exc}", "fix the line named") from None
+        raise InputError(noun, f"{text!r} is not valid TOML: {exc}", "fix the line named") from None
 
 
 def _read(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
