@@ -90,3 +90,18 @@ def test_options_argparse_accepts_are_not_called_misspelt():
     for argv in (["simulate", "--tri", "36"], ["simulate", "--trial", "36", "--set=options.ball=false"],
                  ["simulate", "--trial=36", "--point=-1,0"], ["sweep", "spec.toml", "--", "--odd"]):
         assert misspelt_option(parser, argv) is None, argv
+
+
+def test_the_terminal_summary_reads_like_the_report():
+    from backhand.cli.simulate import REQUIRED_KEYS, summary_lines
+    from backhand.report.html import thesis_values
+
+    summary = {key: 1.5 for key in REQUIRED_KEYS} | {"mijf_n": float("nan"), "sign_convention": "chain"}
+    lines = summary_lines(summary, thesis_values(36))
+    mfet = next(line for line in lines if "(mfet_nm)" in line)
+    assert "MFET" in mfet and "1.5 N m" in mfet and "thesis -75.2" in mfet and "flexion positive" in mfet
+    assert "undefined" in next(line for line in lines if "(mijf_n)" in line)
+    assert not any("forced_wrist_flexion_deg" in line for line in lines)  # an angle-driven run has none
+    torque_driven = summary_lines(summary | {"arm": "torque-driven", "forced_wrist_flexion_deg": 3.0}, None)
+    assert any("3 deg" in line and "forced_wrist_flexion_deg" in line for line in torque_driven)
+    assert not any(re.search(r"thesis -?\d", line) for line in torque_driven)  # a user's trial: no thesis value

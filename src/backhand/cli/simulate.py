@@ -36,9 +36,29 @@ def register(subparsers) -> None:
     sim.set_defaults(handler=_simulate)
 
 
-def _line(key: str, value) -> str:
-    return f"  {key}: {value:.4g}" if isinstance(value, int | float) and math.isfinite(value) else \
-        f"  {key}: undefined"
+ARM_KEYS = ("forced_wrist_flexion_deg", "wrist_flexion_at_impact_deg", "wrist_flexion_at_30ms_deg",
+            "grip_force_at_impact_n")  # with the torque-driven arm, beside the loads
+
+
+def summary_lines(summary: dict, thesis: dict | None) -> list[str]:
+    """The terminal's summary, as the report's first table: each measure in words with its unit,
+    the thesis's value where one exists, and its sign convention."""
+    from backhand.report.labels import summary_label
+    from backhand.report.sections import LOADING, convention
+
+    signs = {key: senses[convention(summary)] for key, _, _, senses in LOADING}
+    keys = REQUIRED_KEYS + (ARM_KEYS if summary.get("arm") == "torque-driven" else ())
+    lines = []
+    for key in keys:
+        name, unit = summary_label(key)
+        value = summary.get(key)
+        shown = (f"{value:.4g} {unit}".rstrip() if isinstance(value, int | float) and math.isfinite(value)
+                 else "undefined")
+        theirs = (thesis or {}).get(key, {}).get("thesis simulation")
+        beside = [f"thesis {theirs:.4g}"] if theirs is not None else []
+        beside += [signs[key]] if key in signs else []
+        lines.append(f"  {name} ({key}): {shown}" + (f"  [{'; '.join(beside)}]" if beside else ""))
+    return lines
 
 
 def _simulate(args) -> int:
@@ -93,8 +113,11 @@ def _simulate(args) -> int:
     for warning in summary.get("warnings", []):  # a user's trial: what it borrowed, what its capture lacks
         if warning in trial_warnings(trial):
             print(f"backhand: warning: {warning}", file=sys.stderr)
+    from backhand.report.html import thesis_values
+
+    thesis = thesis_values(trial.number) if trial.bundled else None
     text = "\n".join([f"trial {trial.label} ({kind} motion), racket {summary['racket']}, "
-                      + where] + [_line(k, summary.get(k)) for k in REQUIRED_KEYS]
+                      + where + f"; {summary.get('arm', 'angle-driven')} arm"] + summary_lines(summary, thesis)
                      + [f"  {k} (5, 50, 95 %): " + ", ".join(f"{v:.4g}" for v in summary[k])
                         for k in ("mpst_range_nm", "mijf_range_n", "mfet_range_nm", "mwmf_range_n") if k in summary])
     emit(summary, args.json, text)
