@@ -55,6 +55,8 @@ def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
     point = summary["point"].replace(",", "_")
     specs["ball_force"] = ("ball_force.png", f"Ball-string force at the struck point {summary['point']}",
                            [f"ball_force_{point}_n"], None)
+    if summary.get("arm") != "torque-driven":  # the angle-driven wrist follows the trial with the ball or not
+        specs.pop("wrist_angle")
     activations = sorted(c for c in series if c.startswith("activation_"))
     if activations:
         specs["activations"] = ("activations.png", "Activations of the torque generators around impact",

@@ -6,6 +6,8 @@ people read (ms, degrees, mm); the elbow loading figure marks the peaks the run'
 
 from __future__ import annotations
 
+import textwrap
+
 import os
 import tempfile
 from collections.abc import Sequence
@@ -102,7 +104,7 @@ def series_figure(series: pd.DataFrame, columns: Sequence[str], title: str, quan
     unit = units.pop()
     ax.set_ylabel(labels[0].axis() if len(columns) == 1 or quantity is None
                   else f"{quantity} ({unit})" if unit else quantity)
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 90), fontsize=10)  # a long title on two lines, not cut off
     ax.set_xlim(t[0], t[-1])
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

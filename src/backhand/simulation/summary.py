@@ -195,7 +195,7 @@ def arm_summary(setup: Setup, series: Columns, no_ball: Columns | None, racket_o
     free = tuple(setup.parameters["options.torque_driven_joints"]) if arm == "torque-driven" else ()
     if "wrist_flexion" not in free:
         warnings.append("forced_wrist_flexion_deg is null: the wrist's flexion follows the trial's motion "
-                        "(options.arm = torque-driven with wrist_flexion among options.torque_driven_joints frees it)")
+                        "(run with --arm torque-driven for a wrist that answers the ball)")
     elif no_ball is None:
         warnings.append("forced_wrist_flexion_deg is null: it is measured against the run without the ball, which "
                         "this run did not make")
