@@ -6,10 +6,9 @@ people read (ms, degrees, mm); the elbow loading figure marks the peaks the run'
 
 from __future__ import annotations
 
-import textwrap
-
 import os
 import tempfile
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
