@@ -124,11 +124,35 @@ def _from_c3d(args) -> int:
 
         own = load_trial_file(paths["--trial-file"], with_motion=False)
         if own.borrowed:
-            print(f"backhand: warning: {_borrowed_text(own.borrowed)}", file=sys.stderr)
+            print(f"backhand: warning: {_borrowed_text(own)}", file=sys.stderr)
         result["borrowed"] = own.borrowed
-        result["warnings"] = list(own.capture_warnings) + ([_borrowed_text(own.borrowed)] if own.borrowed else [])
-    emit(result, args.json)
+        result["warnings"] = list(own.capture_warnings) + ([_borrowed_text(own)] if own.borrowed else [])
+    # The warnings went to standard error above; the text on standard output is the report alone.
+    emit(result, args.json, None if args.json else _capture_text(result))
     return 0
+
+
+def _capture_text(result: dict) -> str:
+    """from-c3d's report as readable lines: what was read, found and written."""
+    def number(v) -> str:
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    lines = []
+    for key, value in result.items():
+        if key == "warnings":
+            continue
+        if isinstance(value, dict):
+            inner = ", ".join(f"{k} {number(v)}" for k, v in value.items()) or "none"
+            lines.append(f"{key.replace('_', ' ')}: {inner}")
+        elif isinstance(value, list):
+            lines.append(f"{key.replace('_', ' ')}: " + (", ".join(number(v) for v in value) or "none"))
+        elif isinstance(value, bool):
+            lines.append(f"{key.replace('_', ' ')}: {'yes' if value else 'no'}")
+        else:
+            lines.append(f"{key.replace('_', ' ')}: {number(value)}")
+    if result.get("warnings"):
+        lines.append(f"{len(result['warnings'])} warnings (on standard error above)")
+    return "\n".join(lines)
 
 
 def _vector(option: str, text: str | None) -> list[float] | None:
@@ -191,15 +215,32 @@ def _player_file(subject: str | None) -> str | None:
     return subject if isinstance(table.get("subject"), dict) and "measurements" in table["subject"] else None
 
 
-def _borrowed_text(borrowed: list[str]) -> str:
+def _borrowed_text(trial) -> str:
+    """What a written trial file borrowed from its template, and only the options that would
+    replace what is still borrowed (a measured speed along the template's direction says so)."""
+    from backhand.motion.capture.pipeline import MEASURED_OPTIONS
+    from backhand.motion.trials import BORROWED_DIRECTION
+
+    direction_only = [p for p in trial.borrowed if BORROWED_DIRECTION in trial.sources.get(p, "")]
     groups: dict[str, list[str]] = {}
-    for path in borrowed:
-        head, _, rest = path.partition(".")
-        groups.setdefault(head, []).append(rest)
-    return ("not measured, borrowed from the template trial: "
-            + "; ".join(f"{head} ({', '.join(rest)})" for head, rest in groups.items())
-            + ". Give what you measured with --ball-speed-in-m-s, --ball-speed-out-m-s, --contact-time-ms, "
-              "--impact-point, --racket (docs/own-trial.md)")
+    for path in trial.borrowed:
+        if path not in direction_only:
+            head, _, rest = path.partition(".")
+            groups.setdefault(head, []).append(rest)
+    parts = []
+    if groups:
+        parts.append("not measured, borrowed from the template trial: "
+                     + "; ".join(f"{head} ({', '.join(rest)})" for head, rest in groups.items()))
+    if direction_only:
+        parts.append("your measured speed, in the template's direction: " + ", ".join(direction_only))
+    # one option per value still borrowed: a speed where nothing was given, a velocity for a direction
+    options: dict[str, str] = {}
+    for option, path in MEASURED_OPTIONS.items():
+        wanted = "velocity" if path in direction_only else "speed"
+        if path in trial.borrowed and (path not in options or wanted in option):
+            options[path] = f"--{option.replace('_', '-')}"
+    fix = f"give what you measured with {', '.join(options.values())}" if options else ""
+    return "; ".join(parts + [fix] if fix else parts) + " (docs/own-trial.md)"
 
 
 def _plot(args) -> int:

@@ -175,3 +175,19 @@ def test_real_plug_in_gait_capture_reaches_a_trial(tmp_path):
     left = pipeline.from_c3d(DATA / "nexgen-test1.c3d", impact_frame=360, window_ms=(200.0, 200.0), up="y",
                              side="left")
     assert 0.2 < left.lengths["upper_arm_length_m"] < 0.4
+
+
+def test_from_c3d_says_each_warning_once_and_offers_only_what_is_still_borrowed(tmp_path, capsys):
+    from backhand.cli import main
+
+    trial = tmp_path / "own" / "nexgen.toml"
+    assert main(["motion", "from-c3d", str(DATA / "nexgen-test1.c3d"), "--up", "y", "--impact-frame", "360",
+                 "--window-ms", "200,200", "--ball-speed-in-m-s", "15", "--trial-file", str(trial)]) == 0
+    out, err = capsys.readouterr()
+    assert "warning" not in out.replace("warnings (on standard error above)", "")  # warnings on stderr alone
+    assert "[" not in out and "True" not in out and "False" not in out  # readable lines, no Python reprs
+    borrowed = next(line for line in err.splitlines() if "borrowed from the template" in line)
+    assert "in the template's direction: impact.ball_inbound_velocity_m_s" in borrowed
+    assert "--ball-speed-in-m-s" not in borrowed  # given already: only the direction is left to give
+    assert "--ball-velocity-in-m-s" in borrowed and "--contact-time-ms" in borrowed
+    assert sum("128 Hz" in line for line in err.splitlines()) == 1
