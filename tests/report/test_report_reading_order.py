@@ -136,8 +136,12 @@ def test_the_impact_table_adds_up(chain_page):
     rows = {k.split(":", 1)[1]: v for k, v in page.rows.items() if k.startswith("data-impact:")}
     assert {"mijf_n", "mfet_nm", "mpst_nm", "magnitude_mfet_nm"} <= set(rows)
     for key, (_, with_ball, without, adds, _) in rows.items():
+        if float(with_ball) * float(without) < 0:  # peaks of opposite sense: the size's row says it
+            assert adds.startswith("opposite senses") and f"magnitude_{key}" in rows
+            continue
         assert float(with_ball) - float(without) == pytest.approx(float(adds), abs=0.02 * max(1.0, abs(float(adds))))
         assert float(adds) == pytest.approx(summary[f"impact_increment_{key}"], rel=1e-3, abs=1e-3)
+    assert any(not row[3].startswith("opposite") for row in rows.values())  # most rows are sums
 
 
 def test_every_summary_key_is_still_on_the_page_once(chain_page):

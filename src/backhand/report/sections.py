@@ -67,7 +67,10 @@ def number(value: Any, digits: int = 4) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
-        return f"{value:.{digits}g}"
+        text = f"{value:.{digits}g}"
+        if "e" in text and 1e-4 <= abs(value) < 1e7:  # 1310, not 1.31e+03: rounded, written out
+            text = f"{float(text):.0f}" if abs(value) >= 1 else f"{float(text):.10f}".rstrip("0")
+        return text
     if isinstance(value, list | tuple):
         return ", ".join(number(v, digits) for v in value)
     return e(value)
@@ -259,7 +262,11 @@ def impact_table(summary: Mapping[str, Any]) -> str:
             with_ball, without = summary.get(key), summary.get(f"no_ball_{key}")
             name = summary_label(key)[0]
         unit = summary_label(f"impact_increment_{key}")[1]
-        rows.append([e(name), number(with_ball), number(without), number(increment), e(unit)])
+        adds = number(increment)
+        if defined(with_ball) and defined(without) and with_ball * without < 0:
+            # peaks of opposite sense, at different times: their difference is no load (the |...| row is)
+            adds = "opposite senses: see the size's row" if f"magnitude_{key}" in IMPACT_ROWS else adds
+        rows.append([e(name), number(with_ball), number(without), adds, e(unit)])
         attributes.append(f'data-impact="{e(key)}"')
     if not rows:
         return ""
