@@ -33,8 +33,6 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.special import expit
 
 from backhand.errors import InputError
 from backhand.parameters import Schema, Spec, in_file, load
@@ -112,7 +110,9 @@ def tetanic_torque(p: TorqueParameters, velocity_rad_s):
 def activation(p: TorqueParameters, velocity_rad_s):
     """Maximum voluntary activation, a sigmoid in angular velocity from a_min up to 1."""
     w = np.asarray(velocity_rad_s, dtype=float)
-    return p.a_min + (1 - p.a_min) * expit((w - p.omega1_rad_s) / p.m_rad_s)
+    with np.errstate(over="ignore"):  # exp overflowing to inf gives the sigmoid's 0, as it should
+        rise = 1.0 / (1.0 + np.exp(-(w - p.omega1_rad_s) / p.m_rad_s))
+    return p.a_min + (1 - p.a_min) * rise
 
 
 def angle_factor(p: TorqueParameters, angle_rad):
@@ -252,6 +252,8 @@ def fit_torque_parameters(angle_rad, velocity_rad_s, torque_nm, *, above_weight:
     def residuals(x: np.ndarray) -> np.ndarray:
         difference = torque - max_voluntary_torque(unpack(x), angle, velocity)
         return np.where(difference > 0, root_weight * difference, difference)
+
+    from scipy.optimize import least_squares  # here: the command line reads this module at start-up
 
     rng = np.random.default_rng(seed)
     best = None
