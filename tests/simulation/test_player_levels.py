@@ -91,3 +91,4 @@ def test_bad_preparations_and_levels_are_refused():
         sim.prepare(36, overrides={"preparation.grip_onset_ms": 5.0})
     with pytest.raises(InputError, match="preparation.grip_force_n"):
         sim.prepare(36, overrides={"preparation.grip_force_n": -10.0})
+

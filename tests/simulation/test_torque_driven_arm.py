@@ -33,12 +33,14 @@ def _stronger(factor: float):
                     for movement, p in movements.items()} for joint, movements in strength.items()}
 
 
-def test_without_the_ball_the_arm_follows_the_trial(monkeypatch):
+@pytest.mark.parametrize("level", ["trial", "skilled", "intermediate", "novice"])
+def test_without_the_ball_the_arm_follows_the_trial(level, monkeypatch):
     # Trial 36's reconstructed swing needs more than the subject's strength about the wrist's own axes
     # some 20 ms after impact (the next test): here a subject three times as strong, so that the
     # inverse dynamics is never cut off at full activation and the check is of the dynamics alone.
+    # Each player level's rebuilt swing (docs/arm.md, "Players") is followed as well.
     monkeypatch.setattr(arm, "load_strength", lambda preset=None: _stronger(3.0))
-    setup = sim.prepare(36, overrides=TRACKING)
+    setup = sim.prepare(36, overrides=TRACKING | {"options.player_level": level})
     result = sim.simulate(setup, no_ball_baseline=False)
     t = result.series["time_s"].to_numpy()
     values, _, _ = setup.trial.motion.evaluate(t)
