@@ -34,9 +34,10 @@ def _animate(args) -> int:
     from backhand.cli.destinations import check_file
     from backhand.cli.output import emit
     from backhand.errors import InputError
+
+    out = check_file("--out", args.out, ("gif", "mp4"))  # before any computing or drawing import: a real write probe
     from backhand.report import animate
 
-    out = check_file("--out", args.out, ("gif", "mp4"))  # before any computing: a real write probe
     animate.check_destination(out)  # and MP4 needs ffmpeg
     views = animate.parse_views(args.views)
     if not (math.isfinite(args.speed) and 0 < args.speed <= 1):
