@@ -92,3 +92,10 @@ def test_bad_preparations_and_levels_are_refused():
     with pytest.raises(InputError, match="preparation.grip_force_n"):
         sim.prepare(36, overrides={"preparation.grip_force_n": -10.0})
 
+
+
+def test_an_ensemble_of_a_level_swing_is_refused():
+    from backhand.simulation.ensemble import run_ensemble
+
+    with pytest.raises(InputError, match="--ensemble"):
+        run_ensemble(sim.prepare(36).trial, 2, overrides={"options.player_level": "skilled"})

@@ -153,6 +153,10 @@ def run_ensemble(trial: Trial, n: int, seed: int = 0, progress: bool = False, bu
     that strikes one ensemble at several impact points reconstructs it once)."""
     from backhand.simulation.trial import load_models, prepare, simulate
 
+    level = (prepare_kwargs.get("overrides") or {}).get("options.player_level", "trial")
+    if level != "trial":  # a level rebuilds the swing from the trial's targets: it would undo each member
+        raise InputError("--ensemble", f"an ensemble perturbs the trial's own reconstruction; options.player_level "
+                         f"{level!r} rebuilds the swing instead", "drop one of --ensemble and the player level")
     if built is None:
         built = members(trial, n, seed, progress)
     elif len(built) != n:
