@@ -16,7 +16,7 @@ from backhand.motion.loads import joint_loads
 from backhand.motion.reconstruct import (
     GRIP_ORIENTATION_RAD,
     RACKET_GEOMETRY,
-    _impact_point_offset,
+    impact_point_offset,
     in_hand_velocity,
     reconstruct,
 )
@@ -77,7 +77,7 @@ def test_constrained_reconstruction_meets_the_impact_conditions(trial36):
     targets, rec, motion = trial36
     params = ChainParameters.listing()
     state = chain_state_from_motion(motion, np.array([0.0]), params)
-    point = state.bodies["hand"].point(_impact_point_offset(targets, params))
+    point = state.bodies["hand"].point(impact_point_offset(targets, params))
     assert np.allclose(point.position[0], targets.ball_position_m, atol=1e-5)
     # the arm supplies the racket velocity less what the racket's own speed in the hand adds
     carried = np.asarray(targets.racket_velocity_m_s) - state.bodies["hand"].rotation[0] @ in_hand_velocity(targets)

@@ -8,7 +8,7 @@ from backhand.motion import TRIAL_NUMBERS, load_trial
 from backhand.motion.chain import ChainParameters
 from backhand.motion.columns import INDEX
 from backhand.motion.csvfile import read_csv
-from backhand.motion.reconstruct import _impact_point_offset, in_hand_velocity, reconstruct
+from backhand.motion.reconstruct import impact_point_offset, in_hand_velocity, reconstruct
 from backhand.motion.trial_builder import write_trial_motion
 from backhand.motion.trials import face_angles_from_table, trial_targets
 
@@ -52,7 +52,7 @@ def test_unknown_trial_names_the_valid_ones():
 def test_motion_meets_the_impact_conditions(number):
     trial = load_trial(number)
     state = trial.chain_state([-0.05, 0.0, 0.05])
-    offset = _impact_point_offset(trial_targets(trial), ChainParameters.listing())
+    offset = impact_point_offset(trial_targets(trial), ChainParameters.listing())
     point = state.point("hand", offset)
     targets = trial_targets(trial)
     np.testing.assert_allclose(point.position[1], trial.ball_position_m, atol=1e-6)
@@ -77,7 +77,7 @@ def test_trial_36_starts_at_rest_in_the_hand_so_its_arm_carries_the_whole_racket
     assert not trial.racket_in_hand_handle_velocity_m_s.any() and not trial.racket_in_hand_angle_rates_rad_s.any()
     np.testing.assert_array_equal(in_hand_velocity(targets), np.zeros(3))
     state = trial.chain_state([0.0])
-    point = state.point("hand", _impact_point_offset(targets, ChainParameters.listing()))
+    point = state.point("hand", impact_point_offset(targets, ChainParameters.listing()))
     np.testing.assert_allclose(point.velocity[0], trial.racket_velocity_m_s, atol=2e-3)
     listing = dataclasses.replace(targets, in_hand_handle_velocity_m_s=(-0.2, 3.5, 1.0),
                                   in_hand_angle_rates_rad_s=(1.42, -3.14, 0.55))

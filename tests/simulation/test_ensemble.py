@@ -7,7 +7,7 @@ import pytest
 
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, _impact_point_offset, in_hand_velocity, racket_rotation
+from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, impact_point_offset, in_hand_velocity, racket_rotation
 from backhand.motion.rotations import matrix
 from backhand.motion.trials import load_trial, trial_targets
 from backhand.simulation import ensemble
@@ -30,7 +30,7 @@ def test_every_member_meets_the_impact_constraints(trial36, members36):
     for m in members36:
         state = chain_state_from_motion(m.motion, np.array([0.0]), params)
         hand = state.bodies["hand"]
-        offset = _impact_point_offset(m.targets, params)
+        offset = impact_point_offset(m.targets, params)
         point = hand.point(offset)
         # the impact point at the ball, the racket face as the member's face angles, its velocity drawn
         assert np.allclose(point.position[0], trial36.ball_position_m, atol=1e-6)

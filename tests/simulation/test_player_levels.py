@@ -11,7 +11,7 @@ import pytest
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import _impact_point_offset
+from backhand.motion.reconstruct import impact_point_offset
 from backhand.motion.trials import trial_targets
 from backhand.parameters.players import level_values
 from backhand.simulation import preparation
@@ -70,7 +70,7 @@ def test_a_level_swing_meets_the_trials_racket_with_its_own_wrist(level):
     # the same racket pose and velocity at impact: the hand carries the racket in the listing's grip frame
     own, rebuilt = (t.chain_state(np.zeros(1)).bodies["hand"] for t in (trial, setup.trial))
     np.testing.assert_allclose(rebuilt.rotation[0], own.rotation[0], atol=1e-4)
-    offset = _impact_point_offset(trial_targets(trial), ChainParameters.listing())
+    offset = impact_point_offset(trial_targets(trial), ChainParameters.listing())
     # (to the splines' fit of the 500 Hz samples: a tenth of a millimetre, a few mm/s)
     for kind, atol in (("position", 1e-4), ("velocity", 3e-3)):
         np.testing.assert_allclose(getattr(rebuilt.point(offset), kind)[0], getattr(own.point(offset), kind)[0],

@@ -89,9 +89,10 @@ def _simulate(args) -> int:
     if args.ensemble is not None and not trial.reconstructed:
         raise InputError("--ensemble", "this trial's motion is measured, not reconstructed",
                          "run --ensemble on a reconstructed trial")
-    if args.ensemble is not None and overrides.get("options.player_level", "trial") != "trial":
-        raise InputError("--ensemble", "an ensemble perturbs the trial's own reconstruction; a player level "
-                         "rebuilds the swing instead", "drop one of --ensemble and options.player_level")
+    if args.ensemble is not None:
+        from backhand.simulation.ensemble import refuse_player_level
+
+        refuse_player_level(overrides)  # before the run, not after it
     result = simulate_trial(trial, racket=args.racket, point=args.point, impact_mm=args.impact_mm, overrides=overrides,
                             end_ms=args.end_ms, sample_ms=args.sample_ms, rtol=args.rtol, atol=args.atol,
                             subject=subject)

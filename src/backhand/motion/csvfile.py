@@ -167,6 +167,12 @@ def _check_row_lengths(lines: list[str], start: int, source: str) -> None:
 def write_csv(path: str | Path, time_s, values, metadata: dict[str, str] | None = None,
               angle_unit: str = "deg", digits: int = 9) -> None:
     """Write samples (SI, canonical order) in the CSV format; angles in ``angle_unit``."""
+    Path(path).write_text(csv_text(time_s, values, metadata, angle_unit, digits), encoding="utf-8")
+
+
+def csv_text(time_s, values, metadata: dict[str, str] | None = None, angle_unit: str = "deg",
+             digits: int = 9) -> str:
+    """The CSV file :func:`write_csv` writes, as text (for a caller that writes it atomically)."""
     if angle_unit not in UNITS["angle"]:
         raise InputError("angle_unit", f"unknown unit {angle_unit!r}", "use rad or deg")
     values = np.asarray(values, dtype=float)
@@ -180,4 +186,4 @@ def write_csv(path: str | Path, time_s, values, metadata: dict[str, str] | None 
     out.append(",".join(header))
     for row in np.column_stack(scaled):
         out.append(",".join(f"{v:.{digits}g}" for v in row))
-    Path(path).write_text("\n".join(out) + "\n", encoding="utf-8")
+    return "\n".join(out) + "\n"

@@ -15,17 +15,16 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from backhand.mechanics.cache import cache_dir
+from backhand.mechanics.cache import cache_dir, write_bytes
 from backhand.motion import rotations
 from backhand.motion.constraints import Constraints
-from backhand.motion.csvfile import read_csv, write_csv
+from backhand.motion.csvfile import csv_text, read_csv
 from backhand.motion.reconstruct import (
     BUILDER_VERSION,
     GRIP_ORIENTATION_RAD,
@@ -72,8 +71,7 @@ def level_priors_and_constraints(trial: Trial, level: str) -> tuple[Priors, Cons
     return priors, constraints
 
 
-def _cache_path(trial: Trial, level: str) -> Path:
-    priors, constraints = level_priors_and_constraints(trial, level)
+def _cache_path(trial: Trial, level: str, priors: Priors, constraints: Constraints) -> Path:
     key = json.dumps([SWING_VERSION, BUILDER_VERSION, trial.name, repr(trial_targets(trial)), repr(priors),
                       repr(constraints)])
     digest = hashlib.sha256(key.encode()).hexdigest()[:16]
@@ -88,11 +86,11 @@ def level_swing(trial: Trial, level: str) -> tuple[Trial, dict]:
         return trial, {}
     if not trial.reconstructed:
         return trial, {"swing": "measured: kept as captured (a player level changes only the preparation)"}
-    path = _cache_path(trial, level)
+    priors, constraints = level_priors_and_constraints(trial, level)
+    path = _cache_path(trial, level, priors, constraints)
     if not path.exists():
         print(f"backhand: rebuilding trial {trial.label}'s swing for the {level} player (once per machine, "
               "15-90 s)", file=sys.stderr, flush=True)
-        priors, constraints = level_priors_and_constraints(trial, level)
         rec = reconstruct(trial_targets(trial), priors, constraints=constraints)
         info = {"constraint_excess": rec.info["constraint_excess"],
                 "constraint_measures": rec.info["constraint_measures"]}
@@ -101,9 +99,7 @@ def level_swing(trial: Trial, level: str) -> tuple[Trial, dict]:
                                    "(backhand.motion.player_swing)",
                     "player_level": level, "reconstruction": json.dumps(info)}
         path.parent.mkdir(parents=True, exist_ok=True)
-        partial = path.with_suffix(f".{os.getpid()}.part")
-        write_csv(partial, rec.time_s, rec.values, metadata, angle_unit="deg", digits=10)
-        os.replace(partial, path)  # whole or not at all
+        write_bytes(path, csv_text(rec.time_s, rec.values, metadata, angle_unit="deg", digits=10).encode())
     table = read_csv(path)
     info = json.loads(table.metadata.get("reconstruction", "{}"))
     motion = JointAngleHistory(table.time_s, table.values, 0.0, table.metadata, table.source)

@@ -186,7 +186,7 @@ def _impact_point_in_grip(targets: ImpactTargets) -> np.ndarray:
                      geometry.handle_to_centre_m + row * geometry.row_spacing_m])
 
 
-def _impact_point_offset(targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
+def impact_point_offset(targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
     """The impact point in the hand's axes, from the wrist (racket rigid in the hand at impact)."""
     return params.com_offset("hand") + rotations.matrix(*GRIP_ORIENTATION_RAD) @ _impact_point_in_grip(targets)
 
@@ -252,7 +252,7 @@ def _impact_residuals(hand_rotation: np.ndarray, point_position: np.ndarray, pos
 
 def impact_pose(targets: ImpactTargets, priors: Priors, params: ChainParameters):
     """Angles at impact (14,), the racket's axes in N and the impact point's offset in the hand."""
-    offset = _impact_point_offset(targets, params)
+    offset = impact_point_offset(targets, params)
     zeros = np.zeros((1, N_SIGNALS))
 
     def residuals(x):
@@ -444,7 +444,7 @@ def _objective(targets: ImpactTargets, priors: Priors, params: ChainParameters, 
     Candidates are evaluated in batches: the chain kinematics and joint loads are vectorised over
     samples, so the forward-difference Jacobian stacks every perturbed candidate's samples into
     one call (scipy's own differencing would make one small call per variable)."""
-    offset = _impact_point_offset(targets, params)
+    offset = impact_point_offset(targets, params)
     grip = rotations.matrix(*GRIP_ORIENTATION_RAD)
     racket = rigid_racket(targets.racket, RACKET_GEOMETRY[targets.racket].handle_to_centre_m)
     strength = load_strength()
@@ -508,7 +508,7 @@ def _polish(pose: np.ndarray, rates: np.ndarray, targets: ImpactTargets, priors:
     (the solve itself meets them to the weight's few micrometres): Gauss-Newton steps of least
     norm on the pose, then the rates' least-norm correction (:func:`_nearest_rates`)."""
     pose = _meet_impact(pose, targets, params)
-    return pose, _nearest_rates(_values(pose), rates, targets, priors, params, _impact_point_offset(targets, params))
+    return pose, _nearest_rates(_values(pose), rates, targets, priors, params, impact_point_offset(targets, params))
 
 
 MAX_POSE_STEP_RAD = 0.1  # a Gauss-Newton step on the pose is cut to this (far from a solution, or near a singular pose)
@@ -516,7 +516,7 @@ MAX_POSE_STEP_RAD = 0.1  # a Gauss-Newton step on the pose is cut to this (far f
 
 def _meet_impact(pose: np.ndarray, targets: ImpactTargets, params: ChainParameters) -> np.ndarray:
     """Gauss-Newton steps of least norm on the pose until it meets the impact pose exactly."""
-    offset = _impact_point_offset(targets, params)
+    offset = impact_point_offset(targets, params)
     zeros = np.zeros((_N_POSE + 1, N_SIGNALS))
     for _ in range(40):
         step = 1e-7 * np.maximum(1.0, np.abs(pose))

@@ -29,6 +29,7 @@ from backhand.errors import InputError
 from backhand.motion.reconstruct import ImpactTargets, Prior, Priors, reconstruct
 from backhand.motion.spline import JointAngleHistory
 from backhand.motion.trials import Trial, trial_targets
+from backhand.parameters.players import TRIAL, canonical
 
 DEG = math.pi / 180.0
 CLIP_SD = 2.0  # draws are normal, cut at two standard deviations: no member rests on a tail value
@@ -146,6 +147,15 @@ def percentiles(values) -> list[float]:
     return [float(v) for v in np.percentile(np.asarray(values, dtype=float), [5, 50, 95])]
 
 
+def refuse_player_level(overrides: dict | None) -> None:
+    """An ensemble perturbs the trial's own reconstruction; a player level rebuilds the swing from the
+    trial's targets, which would undo each member: the two are refused together."""
+    level = (overrides or {}).get("options.player_level", TRIAL)
+    if canonical(level) != TRIAL:
+        raise InputError("--ensemble", f"an ensemble perturbs the trial's own reconstruction; options.player_level "
+                         f"{level!r} rebuilds the swing instead", "drop one of --ensemble and the player level")
+
+
 def run_ensemble(trial: Trial, n: int, seed: int = 0, progress: bool = False, built: list[Member] | None = None,
                  **prepare_kwargs) -> dict[str, Any]:
     """Solve ``n`` members on every core; the ranges and each member's loading measures.
@@ -153,10 +163,7 @@ def run_ensemble(trial: Trial, n: int, seed: int = 0, progress: bool = False, bu
     that strikes one ensemble at several impact points reconstructs it once)."""
     from backhand.simulation.trial import load_models, prepare, simulate
 
-    level = (prepare_kwargs.get("overrides") or {}).get("options.player_level", "trial")
-    if level != "trial":  # a level rebuilds the swing from the trial's targets: it would undo each member
-        raise InputError("--ensemble", f"an ensemble perturbs the trial's own reconstruction; options.player_level "
-                         f"{level!r} rebuilds the swing instead", "drop one of --ensemble and the player level")
+    refuse_player_level(prepare_kwargs.get("overrides"))
     if built is None:
         built = members(trial, n, seed, progress)
     elif len(built) != n:

@@ -181,9 +181,10 @@ def _player_level(parameters: ParameterSet, trial: Trial, overrides: dict[str, A
     if level == TRIAL:
         return parameters, trial, {}
     values, sources = level_values(level), level_sources(level)
-    chosen = {path: values[name] for name, path in PARAMETER_PATHS.items() if path not in overrides}
-    names = {path: name for name, path in PARAMETER_PATHS.items()}
-    parameters = parameters.with_values(chosen, lambda path: f"player level {level}: {sources[names[path]]}")
+    unset = {name: path for name, path in PARAMETER_PATHS.items() if path not in overrides}
+    parameters = parameters.with_values({path: values[name] for name, path in unset.items()},
+                                        {path: f"player level {level}: {sources[name]}"
+                                         for name, path in unset.items()}.get)
     trial, swing = level_swing(trial, level)
     return parameters, trial, swing
 
