@@ -8,7 +8,7 @@ from functools import lru_cache
 
 from backhand.parameters import load
 from backhand.parameters.parameter_set import ParameterSet
-from backhand.parameters.players import PLAYER_LEVEL_CHOICES
+from backhand.parameters.players import GRIP_FORCE_N, ONSET_MS, PLAYER_LEVEL_CHOICES, RISE_MS
 from backhand.parameters.spec import Schema, Spec
 
 SEGMENTS = ("upper_arm", "forearm")
@@ -90,18 +90,15 @@ _OPTIONS |= {
     "options.player_level": Spec("choice", choices=PLAYER_LEVEL_CHOICES),
 }
 # The preparation for impact: times in ms from impact (onsets at or before it), levels, grip forces.
-_ONSET = Spec("real", "ms", minimum=-2000.0, maximum=0.0,
-              description="when the rise starts, ms from impact: at or before it (<= 0)")
-_GRIP_FORCE = Spec("positive", "N", minimum=0.5, maximum=1000.0)
 _PREPARATION = {
     "preparation.co_contraction_baseline": Spec("fraction"),
-    "preparation.co_contraction_onset_ms": _ONSET,
-    "preparation.co_contraction_rise_ms": Spec("positive", "ms", maximum=2000.0),
-    "preparation.grip_force_n": _GRIP_FORCE,
-    "preparation.grip_force_baseline_n": _GRIP_FORCE,
-    "preparation.grip_onset_ms": _ONSET,
-    "preparation.grip_rise_ms": Spec("positive", "ms", maximum=2000.0),
-    "preparation.grip_reference_force_n": _GRIP_FORCE,
+    "preparation.co_contraction_onset_ms": ONSET_MS,
+    "preparation.co_contraction_rise_ms": RISE_MS,
+    "preparation.grip_force_n": GRIP_FORCE_N,
+    "preparation.grip_force_baseline_n": GRIP_FORCE_N,
+    "preparation.grip_onset_ms": ONSET_MS,
+    "preparation.grip_rise_ms": RISE_MS,
+    "preparation.grip_reference_force_n": GRIP_FORCE_N,
 }
 SPECS = {**_CHAIN, **_GRIP, **_WOBBLING, "instrument.accelerometer_from_pin_m": Spec("positive", "m", maximum=0.5),
          **_ARM, **_OPTIONS, **_PREPARATION}

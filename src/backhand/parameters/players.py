@@ -16,11 +16,17 @@ ALIASES = {"elite": "skilled", "recreational": "intermediate"}
 TRIAL = "trial"  # the trial's own swing and the defaults' preparation
 PLAYER_LEVEL_CHOICES = (TRIAL, *LEVELS, *ALIASES)
 
+# The preparation's kinds of value (its parameters in parameters/backhand.py share them).
+ONSET_MS = Spec("real", "ms", minimum=-2000.0, maximum=0.0,
+                description="when the rise starts, ms from impact: at or before it (<= 0)")
+RISE_MS = Spec("positive", "ms", maximum=2000.0)
+GRIP_FORCE_N = Spec("positive", "N", minimum=0.5, maximum=1000.0)
+
 _LEVEL_SPECS = {
     "co_contraction": Spec("fraction"),
-    "co_contraction_onset_ms": Spec("real", "ms", minimum=-2000.0, maximum=0.0),
-    "co_contraction_rise_ms": Spec("positive", "ms", maximum=2000.0),
-    "grip_force_n": Spec("positive", "N", minimum=0.5, maximum=1000.0),
+    "co_contraction_onset_ms": ONSET_MS,
+    "co_contraction_rise_ms": RISE_MS,
+    "grip_force_n": GRIP_FORCE_N,
     "wrist_flexion_deg": Spec("real", "deg", minimum=-70.0, maximum=80.0),
     "wrist_flexion_rate_rad_s": Spec("real", "rad/s", minimum=-30.0, maximum=30.0),
     "impact_distribution": Spec("choice", choices=("elite", "recreational")),
