@@ -15,8 +15,7 @@ import tempfile
 from pathlib import Path
 
 from backhand.errors import InputError
-
-PARTIAL = ".partial-"
+from backhand.files import PARTIAL, publish, temporary_beside
 
 
 def _writable_parent(option: str, path: Path) -> None:
@@ -73,12 +72,6 @@ def check_folder(option: str, text: str | None) -> Path | None:
     return path
 
 
-def current_umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 class Staged:
     """Temporary files beside their destinations, moved into place together by :meth:`commit`.
 
@@ -94,7 +87,7 @@ class Staged:
         files; register what they wrote there with :meth:`adopt`."""
         beside = Path(beside)
         beside.parent.mkdir(parents=True, exist_ok=True)
-        scratch = Path(tempfile.mkdtemp(prefix=f".{beside.stem}{PARTIAL}", dir=beside.parent))
+        scratch = temporary_beside(beside, folder=True)
         self._scratch.append(scratch)
         return scratch
 
@@ -108,18 +101,13 @@ class Staged:
         """Where to write ``destination`` for now (same folder and suffix, a hidden name)."""
         destination = Path(destination)
         destination.parent.mkdir(parents=True, exist_ok=True)
-        handle, name = tempfile.mkstemp(prefix=f".{destination.stem}{PARTIAL}", suffix=destination.suffix,
-                                        dir=destination.parent)
-        os.close(handle)
-        temporary = Path(name)
+        temporary = temporary_beside(destination)
         self._pending.append((temporary, destination))
         return temporary
 
     def commit(self) -> None:
-        mode = 0o666 & ~current_umask()  # mkstemp made the file private; the result is an ordinary file
         for temporary, destination in self._pending:
-            os.chmod(temporary, mode)
-            os.replace(temporary, destination)
+            publish(temporary, destination)
         self._pending.clear()
         self._remove_scratch()
 

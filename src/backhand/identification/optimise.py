@@ -49,6 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from backhand.errors import InputError
+from backhand.files import write_atomic
 
 METHODS = ("sa", "lsq", "de")
 
@@ -171,7 +172,7 @@ class _Journal:
                 raise InputError("--checkpoint", f"{self.directory} holds another fit (other data, parameters, "
                                  "method or seed)", "give a new directory, or delete this one to start again")
         else:
-            _write_atomic(head, json.dumps(header, indent=1))
+            write_atomic(head, json.dumps(header, indent=1))
         self.records: dict[bytes, np.ndarray] = {}
         if self.path.exists():
             self._load()
@@ -206,12 +207,6 @@ def fingerprint(*parts) -> str:
     for part in parts:
         digest.update(np.ascontiguousarray(part).tobytes() if isinstance(part, np.ndarray) else repr(part).encode())
     return digest.hexdigest()[:16]
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 class _Evaluator:

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import backhand
 from backhand.errors import InputError
+from backhand.files import write_atomic
 
 log = logging.getLogger(__name__)
 
@@ -80,14 +81,8 @@ def write_module(path: Path, source: str) -> None:
 
 
 def write_bytes(path: Path, data: bytes) -> None:
-    """Write a file atomically (a reader never sees half of it)."""
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    except BaseException:  # an interrupt or a full disk leaves no stray temporary file
-        tmp.unlink(missing_ok=True)
-        raise
+    """Write a file atomically (a reader never sees half of it; :func:`backhand.files.write_atomic`)."""
+    write_atomic(path, data)
 
 
 def write_checked(path: Path, data: bytes) -> None:

@@ -31,12 +31,13 @@ import pandas as pd
 
 from backhand.components.stringbed import LISTING_PARTICLE, SPRINGS, layout
 from backhand.errors import InputError
+from backhand.files import write_atomic
 from backhand.mechanics.model import columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainParameters, chain_state
 from backhand.motion.columns import INDEX
 from backhand.parameters.racket import stringbed_geometry
-from backhand.report.plots import plt, temporary_beside
+from backhand.report.plots import plt
 
 BALL_RADIUS_M = 0.033  # a tennis ball's radius: an orthographic view of a sphere is a circle this size
 TRUNK_DRAWN_M = 0.35  # length of the drawn trunk below the thorax centre: orientation cue only, not a model length
@@ -323,13 +324,7 @@ class StickFigureAnimation:
         # Saving redraws whole frames whatever blit says; the speed comes from moving the same artists.
         movie = animation.FuncAnimation(self.fig, self.draw_frame, frames=frames, blit=False, repeat=False)
         started = time.perf_counter()
-        temporary = temporary_beside(path)
-        try:
-            movie.save(temporary, writer=writer, dpi=dpi)
-            os.replace(temporary, path)
-        finally:
-            if os.path.exists(temporary):
-                os.remove(temporary)
+        write_atomic(path, lambda temporary: movie.save(str(temporary), writer=writer, dpi=dpi))
         width, height = (int(round(v * dpi)) for v in self.fig.get_size_inches())
         return {"frames": len(frames), "fps": fps, "playback_speed": fps * np.median(np.diff(self.figure.time_s)) * (
             frames[1] - frames[0] if len(frames) > 1 else 1), "playback_s": len(frames) / fps, "width_px": width,

@@ -12,15 +12,14 @@ from __future__ import annotations
 import errno
 import json
 import math
-import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from backhand import __citation__, __version__
 from backhand.errors import InputError
+from backhand.files import publish, temporary_beside
 from backhand.report.folder_lock import folder_lock
 from backhand.report.html import report_page
 from backhand.report.plots import LOADING_PANELS, loading_figure, save_figure, series_figure, tendon_figure
@@ -171,20 +170,17 @@ def _write_into(result, folder: Path, overrides: dict[str, Any], summary: dict[s
     fresh = not folder.exists()  # looked at under the lock: another run may have made it meanwhile
     parent = folder.absolute().parent if fresh else folder
     stem = output_stem(result.parameters)
-    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.partial-", dir=parent))
+    staging = temporary_beside(parent / folder.name, folder=True)
     try:
         names = _write_all(result, staging, stem, overrides, summary)
         if fresh:
-            mask = os.umask(0o022)
-            os.umask(mask)
-            os.chmod(staging, 0o777 & ~mask)  # mkdtemp made it private; the result is an ordinary folder
-            os.replace(staging, folder)
+            publish(staging, folder)
         else:
             marker = folder / INCOMPLETE_MARKER
             marker.write_text("a backhand run was being written here and did not finish; "
                               "its files are not a complete result\n")
             for name in names.values():
-                os.replace(staging / name, folder / name)
+                publish(staging / name, folder / name)
             marker.unlink()
     finally:
         shutil.rmtree(staging, ignore_errors=True)

@@ -6,8 +6,6 @@ people read (ms, degrees, mm); the elbow loading figure marks the peaks the run'
 
 from __future__ import annotations
 
-import os
-import tempfile
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from backhand.files import write_atomic  # noqa: E402
 from backhand.report.labels import SUMMARY_LABELS, find_label, label  # noqa: E402
 
 IMPACT_PHASE_S = 0.015  # the first 15 ms after impact, where the summary's *_first_15ms_* peaks are taken (6.4.3)
@@ -32,27 +31,11 @@ LOADING_PANELS = (
 )
 
 
-def temporary_beside(path: Path) -> str:
-    """A new empty file next to ``path`` (same file system, so os.replace is atomic), readable
-    as a normal new file would be (mkstemp makes it private)."""
-    handle, temporary = tempfile.mkstemp(suffix=path.suffix, prefix=f".{path.stem}-", dir=path.parent)
-    os.close(handle)
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(temporary, 0o666 & ~mask)
-    return temporary
-
-
 def save_figure(fig, path: str | Path, dpi: int = 120) -> None:
     """Write a figure to a temporary file beside ``path`` and move it into place when whole."""
-    path = Path(path)
-    temporary = temporary_beside(path)
     try:
-        fig.savefig(temporary, dpi=dpi)
-        os.replace(temporary, path)
+        write_atomic(path, lambda temporary: fig.savefig(temporary, dpi=dpi))
     finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
         plt.close(fig)
 
 

@@ -73,19 +73,8 @@ def build(spec: SweepSpec, done: dict[int, tuple[dict | None, str | None]], attr
 
 def write(dataset, path) -> None:
     """NetCDF (netCDF4 engine, every variable compressed), through a temporary name moved into place."""
-    import os
-    import tempfile
+    from backhand.files import write_atomic
 
-    handle, tmp = tempfile.mkstemp(prefix=f".{path.name}.partial-", dir=path.parent or ".")
-    os.close(handle)
-    try:
-        encoding = {name: {"zlib": True, "complevel": 4} for name, var in dataset.data_vars.items()
-                    if var.dtype.kind in "fi"}
-        dataset.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp made it private; the result is an ordinary file
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    encoding = {name: {"zlib": True, "complevel": 4} for name, var in dataset.data_vars.items()
+                if var.dtype.kind in "fi"}
+    write_atomic(path, lambda tmp: dataset.to_netcdf(tmp, engine="netcdf4", encoding=encoding))
