@@ -60,7 +60,7 @@ class GripRuns:
             speed = None
             if end is not None:
                 at = int(np.flatnonzero(solution.times == end)[0])
-                v = sim._global_ball_velocity(solution.states[at], solution.problem.model, self.chain_fine, end)
+                v = sim.global_ball_velocity(solution.states[at], solution.problem.model, self.chain_fine, end)
                 speed = float(np.linalg.norm(v))
             return performance.racket_kinematics(self.chain_samples, series), speed
 

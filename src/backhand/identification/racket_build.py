@@ -207,7 +207,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     pin = PIN_FRACTION * length
     nodes_place = {"stringbed.node_mass_kg": node_mass, "frame.pin_from_butt_m": pin,
                    **{f"stringbed.geometry.{n}": v for n, v in geometry.items()}}
-    _, _, nodes = racket_modes.parts(_Lookup(nodes_place, frame_zero=True))
+    _, _, nodes = racket_modes.parts(BuildLookup(nodes_place, frame_zero=True))
     node_total = 9 * node_mass
     node_first = node_mass * float(nodes.along.sum())
     node_second = node_mass * float(np.sum((nodes.along - racket_modes.SWINGWEIGHT_AXIS_M) ** 2))
@@ -295,7 +295,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     # Step 4: frame stiffness and damping.
     lever = length - pin
     if sheet.frequency_hz is not None:
-        look = _Lookup({**values, "frame.out_of_plane_stiffness_nm_rad": 1000.0})
+        look = BuildLookup({**values, "frame.out_of_plane_stiffness_nm_rad": 1000.0})
         k_out = racket_modes.stiffness_for_frequency(look, sheet.frequency_hz)
         put("frame.out_of_plane_stiffness_nm_rad", k_out, "so that the model's linearised free-free mode is at the "
             f"given {sheet.frequency_hz:g} Hz")
@@ -310,7 +310,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     put("frame.in_plane_damping_nms_rad", k_out * IN_PLANE_RATIO * IN_DAMPING_S, f"stiffness x {IN_DAMPING_S * 1e6:.1f}"
         " us (Table 5.8: 55, 56 us)", rule=True)
 
-    look = _Lookup(values)
+    look = BuildLookup(values)
     props = racket_modes.mass_properties(look)
     frequency = racket_modes.out_of_plane_hz(look)
     checks = {}
@@ -337,7 +337,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     return Built(values, sources, estimated, checks, derived)
 
 
-class _Lookup(dict):
+class BuildLookup(dict):
     """Preset-like access by path for values being built (``frame_zero`` fills the frame's parts
     with nothing, for the string particles' places alone)."""
 

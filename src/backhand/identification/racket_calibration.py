@@ -28,12 +28,12 @@ import numpy as np
 
 from backhand.errors import InputError
 from backhand.identification import racket_modes
-from backhand.identification.racket_build import FRAME_WALL_M, _Lookup, build
+from backhand.identification.racket_build import FRAME_WALL_M, BuildLookup, build
 from backhand.identification.racket_rules import (  # noqa: F401 (twu_rules: re-exported)
     HOOP_TERMS,
     THESIS_RULES,
     Rules,
-    _sheet_value,
+    sheet_value,
     twu_rules,
 )
 from backhand.identification.racket_specs import read_specs
@@ -63,7 +63,7 @@ def _needs(table) -> dict[str, np.ndarray]:
         if built is None:
             refused.append({"code": row["code"], "error": why})
             continue
-        look = _Lookup(built.values)
+        look = BuildLookup(built.values)
         stiffness = racket_modes.stiffness_for_frequency(look, float(row["vibration_hz"]))
         derived = built.derived
         b0 = derived["hoop_half_width_m"]
@@ -73,7 +73,7 @@ def _needs(table) -> dict[str, np.ndarray]:
             else math.nan
         for key, value in (("code", row["code"]), ("ra", sheet.ra), ("stiffness", stiffness),
                            ("lever", built.values["frame.length_m"] - built.values["frame.pin_from_butt_m"]),
-                           ("hoop_ratio", ratio), *((n, _sheet_value(sheet, n)) for n in HOOP_TERMS)):
+                           ("hoop_ratio", ratio), *((n, sheet_value(sheet, n)) for n in HOOP_TERMS)):
             out[key].append(value)
     arrays = {k: np.array(v) if k != "code" else v for k, v in out.items()}
     arrays["refused"] = refused

@@ -121,13 +121,13 @@ def slug(name: str) -> str:
 
 def read_spec_file(path: str | Path) -> dict[str, Any]:
     """A spec sheet in TOML: the field names as keys, at the top or under ``[specs]``."""
-    from backhand.parameters import _decode, _regular_file
+    from backhand.parameters import check_regular_file, decode_preset
 
     text = str(path)
     if not text.endswith(".toml"):
         raise InputError("--from", f"{text!r} is not a .toml file", "give a spec sheet as FILE.toml")
-    _regular_file("--from", text, Path(text))
-    table = _decode("--from", text, Path(text).read_bytes())
+    check_regular_file("--from", text, Path(text))
+    table = decode_preset("--from", text, Path(text).read_bytes())
     table = table.get("specs", table)
     table.pop("meta", None)
     nested = [key for key, value in table.items() if isinstance(value, dict)]
@@ -139,10 +139,10 @@ def read_spec_file(path: str | Path) -> dict[str, Any]:
 
 def read_spec_table(path: str | Path) -> list[dict[str, str]]:
     """The rows of a CSV table of spec sheets (one racket a row, the field names as columns)."""
-    from backhand.parameters import _regular_file
+    from backhand.parameters import check_regular_file
 
     text = str(path)
-    _regular_file("--csv", text, Path(text))
+    check_regular_file("--csv", text, Path(text))
     try:
         with open(text, newline="", encoding="utf-8-sig") as handle:
             rows = list(csv.DictReader(handle))

@@ -27,7 +27,7 @@ C_RA_SCATTER = float(np.ptp(_RA_CONSTANTS) / 2 / C_RA)
 HOOP_TERMS = {"head_in2": 100.0, "mass_g": 310.0, "balance_cm": 33.4, "swingweight": 317.0}
 
 
-def _sheet_value(sheet: SpecSheet, name: str) -> float:
+def sheet_value(sheet: SpecSheet, name: str) -> float:
     return {"head_in2": sheet.head_m2 / INCH_M**2, "mass_g": sheet.mass_kg * 1e3, "balance_cm": sheet.balance_m * 100,
             "swingweight": sheet.swingweight_kgm2 * 1e4}[name]
 
@@ -57,7 +57,7 @@ class Rules:
 
     def hoop_ratio(self, sheet: SpecSheet) -> float:
         terms = self.hoop_coefficients
-        return self.hoop_factor + sum(c * (_sheet_value(sheet, n) / HOOP_TERMS[n] - 1) for n, c in terms)
+        return self.hoop_factor + sum(c * (sheet_value(sheet, n) / HOOP_TERMS[n] - 1) for n, c in terms)
 
     def hoop_half_width(self, sheet: SpecSheet) -> float:
         return self.hoop_ratio(sheet) * (sheet.surface_width_m / 2 + FRAME_WALL_M / 2)

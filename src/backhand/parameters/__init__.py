@@ -123,7 +123,7 @@ def _noun(kind: str) -> str:
     return _FILE_NOUNS.get(kind, f"{kind} preset file")
 
 
-def _regular_file(kind: str, text: str, path: Path) -> None:
+def check_regular_file(kind: str, text: str, path: Path) -> None:
     """Refuse, without opening it, a preset path that is missing or not a plain file (a folder or
     a FIFO would fail or block later with a misleading message)."""
     noun = _noun(kind)
@@ -139,7 +139,7 @@ def _regular_file(kind: str, text: str, path: Path) -> None:
         raise InputError(noun, f"{text!r} is not a regular file (a pipe or device)", "give the path of a .toml file")
 
 
-def _decode(kind: str, text: str, raw: bytes) -> dict[str, Any]:
+def decode_preset(kind: str, text: str, raw: bytes) -> dict[str, Any]:
     """A preset's bytes to its table; undecodable or malformed text is an InputError with its line."""
     noun = _noun(kind) if text.endswith(".toml") else f"{kind} preset"
     try:
@@ -160,7 +160,7 @@ def _read(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         raise InputError(kind, "the preset name is empty", "give a bundled preset name or a .toml file")
     candidate = Path(text)
     if text.endswith(".toml") or candidate.suffix == ".toml":
-        _regular_file(kind, text, candidate)
+        check_regular_file(kind, text, candidate)
         origin = str(candidate)
         try:
             raw = candidate.read_bytes()
@@ -174,7 +174,7 @@ def _read(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
             raise InputError(kind, f"unknown preset {text!r}", f"choose one of {names}, or give a .toml file")
         origin = f"bundled:{kind}/{text}"
         raw = resource.read_bytes()
-    return _decode(kind, text, raw), origin
+    return decode_preset(kind, text, raw), origin
 
 
 def _meta(table: dict[str, Any], origin: str) -> dict[str, Any]:

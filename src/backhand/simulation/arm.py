@@ -39,8 +39,8 @@ from backhand.parameters.backhand import defaults
 from backhand.player.strength import load_strength
 from backhand.simulation import preparation
 from backhand.simulation.preparation import quintic_up
-from backhand.simulation.racket_group import _global_ball_velocity, racket_problem
-from backhand.simulation.setup import INPUT_DT, Setup, _gravity, base_inputs
+from backhand.simulation.racket_group import global_ball_velocity, racket_problem
+from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
 from backhand.simulation.wobbling import wobbling_problem
 
 ARM_PARAMETERS = ("lower_limit_rad", "upper_limit_rad", "passive_stiffness_nm", "passive_exponent_per_rad",
@@ -119,7 +119,7 @@ def distal_problem(setup: Setup, chain: ChainState) -> DistalProblem:
     values.update(dict(zip(tissue.model.parameters, tissue.parameters.tolist(), strict=True)))
 
     q, qd, qdd = chain.inputs
-    columns = base_inputs(forearm_base(chain), chain.points["elbow"], _gravity(setup))
+    columns = base_inputs(forearm_base(chain), chain.points["elbow"], gravity_magnitude(setup))
     for joint in JOINTS:
         if joint.angle not in free:
             i = INDEX[joint.angle]
@@ -326,7 +326,7 @@ def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled",
         m = problem.model
         at_end = {INDEX[j.angle]: (y[m.coordinates.index(f"arm.{j.angle}")], y[m.n + m.coordinates.index(
             f"arm.{j.angle}")]) for j in distal.joints}
-        separation = _global_ball_velocity(y, m, chain, contact_end, at_end)
+        separation = global_ball_velocity(y, m, chain, contact_end, at_end)
     for name, values in columns.items():
         series[name.replace(".", "_")] = np.interp(series["time_s"], distal.time, values)
     return {"series": series, "contact_time_s": contact_end, "ball_velocity_out": separation,

@@ -25,17 +25,17 @@ from backhand.parameters.racket import (
     stringbed_geometry,
 )
 from backhand.simulation.preparation import grip_factor, scaled_grip
-from backhand.simulation.setup import INPUT_DT, Setup, _gravity, base_inputs
+from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
 
 
-def _grip_rotation(trial: Trial) -> np.ndarray:
+def grip_rotation(trial: Trial) -> np.ndarray:
     return rotations.matrix(*trial.racket_in_hand_orientation_rad)
 
 
 def racket_initial_pose(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
     """Handle point (the listing's PRDO) and the struck point on the strings at impact, in hand axes
     from the hand's mass centre: the handle midway between the eminences, along the grip axis."""
-    grip_axes = _grip_rotation(setup.trial)
+    grip_axes = grip_rotation(setup.trial)
     g = setup.grip
     handle = grip_axes @ np.array([0.0, g["hypothenar_offset_2_m"], g["hypothenar_offset_3_m"]
                                    + g["half_eminence_spacing_m"]])
@@ -128,7 +128,7 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     hand = chain.bodies["hand"]
     hand_com = chain.points["hand_com"]
     grip_ramp = setup.grip["ramp_s"]
-    plan = InputPlan(columns=base_inputs(hand, hand_com, _gravity(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
+    plan = InputPlan(columns=base_inputs(hand, hand_com, gravity_magnitude(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
     plan.ramps = {
         "ramp.ball_force": Ramp(0.0, setup.ball["force_ramp_s"]),
         "ramp.grip_initial": Ramp(0.0, grip_ramp, QUINTIC_DOWN),
@@ -139,7 +139,7 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     rot0, w0 = hand.rotation[0], hand.angular_velocity[0]
     w_body = rot0.T @ w0
     ball_velocity = rot0.T @ (setup.trial.ball_inbound_velocity_m_s - hand_com.velocity[0]) - np.cross(w_body, node)
-    normal = _grip_rotation(setup.trial)[:, 1]  # the face normal F2 at impact, hand axes
+    normal = grip_rotation(setup.trial)[:, 1]  # the face normal F2 at impact, hand axes
     approach = float(ball_velocity @ normal)
     if approach == 0:
         raise InputError("trial.impact", "the ball is not moving towards the strings at impact")
@@ -179,14 +179,14 @@ def run_racket(setup: Setup, chain: ChainState, backend: str = "compiled",
     separation = None
     if contact_end is not None:
         at = int(np.flatnonzero(solution.times == contact_end)[0])
-        separation = _global_ball_velocity(solution.states[at], racket.problem.model, chain, contact_end)
+        separation = global_ball_velocity(solution.states[at], racket.problem.model, chain, contact_end)
     return {"series": series, "contact_time_s": contact_end, "ball_velocity_out": separation,
             "values": dict(zip(racket.problem.model.parameters, racket.problem.parameters.tolist(), strict=True)),
             "inbound_normal_speed_m_s": racket.inbound_normal_speed_m_s, "n_rhs": solution.n_rhs}
 
 
-def _global_ball_velocity(y: np.ndarray, m, chain: ChainState, t: float,
-                          joints: dict[int, tuple[float, float]] | None = None) -> np.ndarray:
+def global_ball_velocity(y: np.ndarray, m, chain: ChainState, t: float,
+                         joints: dict[int, tuple[float, float]] | None = None) -> np.ndarray:
     """The ball's velocity in N from its hand-frame state. ``joints``: chain input index -> (angle,
     rate) where the run's arm departs from the prescribed motion (the torque-driven joints)."""
     from backhand.motion.chain import chain_state

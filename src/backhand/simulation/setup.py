@@ -284,5 +284,5 @@ def subject_body(gravity_m_s2: float, subject: SubjectFiles | None = None
     return chain, tissue
 
 
-def _gravity(setup: Setup) -> float:
+def gravity_magnitude(setup: Setup) -> float:
     return setup.chain.gravity_m_s2

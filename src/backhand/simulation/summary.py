@@ -15,7 +15,7 @@ from backhand.motion.columns import INDEX
 from backhand.motion.strength_check import strength_check
 from backhand.parameters.players import canonical
 from backhand.simulation.preparation import co_contraction, grip_force_at_impact
-from backhand.simulation.racket_group import _grip_rotation
+from backhand.simulation.racket_group import grip_rotation
 from backhand.simulation.setup import Setup
 
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
@@ -78,7 +78,7 @@ def _signed_peak(values: np.ndarray) -> float:
 
 def _peak_twist(setup: Setup, series: Columns) -> float:
     """Largest moment of the racket on the hand about the handle's axis (the grip cylinder's)."""
-    axis = _grip_rotation(setup.trial)[:, 2]
+    axis = grip_rotation(setup.trial)[:, 2]
     moment = columns(series, [f"hand_reaction_moment_{a}_nm" for a in "xyz"])
     return float(np.abs(moment @ axis).max())
 

@@ -44,7 +44,7 @@ from backhand.simulation.racket_group import (
     HANDLE_COORDINATES,
     INITIAL_FORCES,
     RacketProblem,
-    _global_ball_velocity,
+    global_ball_velocity,
     handle_from_hand_point,
     racket_initial_pose,
     racket_problem,
@@ -64,7 +64,7 @@ from backhand.simulation.wobbling import run_wobbling, wobbling_problem
 
 # The steps live in the modules named above; these are the names callers reach through this one.
 __all__ = ["BackhandResult", "ChainParameters", "HANDLE_COORDINATES", "INITIAL_FORCES", "RacketProblem", "Setup",
-           "_global_ball_velocity", "chain_state_from_motion", "handle_from_hand_point", "humeral_flexion_torque",
+           "global_ball_velocity", "chain_state_from_motion", "handle_from_hand_point", "humeral_flexion_torque",
            "in_sign_convention", "prepare", "racket_initial_pose", "racket_problem", "simulate", "simulate_trial",
            "grid_rows", "solve_initial_grip_forces", "subject_body", "time_average", "time_grid", "trial_parameters",
            "wobbling_problem"]

@@ -20,7 +20,7 @@ from backhand.errors import InputError
 from backhand.motion.trials import TRIAL_NUMBERS
 from backhand.parameters.racket import stringbed_geometry
 from backhand.simulation.preparation import GRIP_TIGHTNESS_N
-from backhand.simulation.racket_group import _grip_rotation
+from backhand.simulation.racket_group import grip_rotation
 from backhand.simulation.trial import prepare, simulate
 
 KEYS = ("forced_wrist_flexion_deg", "peak_wrist_extension_torque_nm", "racket_rotation_in_hand_deg",
@@ -69,7 +69,7 @@ def below_long_axis(trial, subject=None) -> dict[str, Any]:
     heights = {}
     for column in (-1, 1):
         lateral, _ = node_position(geometry, (0, column))
-        heights[column] = float((hand @ _grip_rotation(setup.trial) @ np.array([lateral, 0.0, 0.0]))[2])
+        heights[column] = float((hand @ grip_rotation(setup.trial) @ np.array([lateral, 0.0, 0.0]))[2])
     below = min(heights, key=heights.get)
     return {"column": below, "height_of_columns_mm": {f"C={c:+d}": round(h * 1e3, 1) for c, h in heights.items()},
             "note": f"column C={below:+d} is below the long axis at impact (N3 up); a point R,{below} is struck "
