@@ -1,6 +1,7 @@
-"""The compiled Dormand-Prince integrator against closed-form solutions, on a damped oscillator
-q'' = -k q - c q' + f x(t) written as a generated model module (p = [k, c, f]; one event, q = -0.5;
-one output, the acceleration), compiled by each compiler."""
+"""The compiled Dormand-Prince integrators (LLVM IR, ``dopri_ir``, and numba's ``dopri``) against
+closed-form solutions and against each other, on a damped oscillator q'' = -k q - c q' + f x(t)
+written as a generated model module (p = [k, c, f]; one event, q = -0.5; one output, the
+acceleration), its kernels compiled by each compiler."""
 
 import math
 
@@ -65,13 +66,13 @@ def oscillators(tmp_path_factory):
 @pytest.fixture(scope="module")
 def run(oscillators):
     def run(k=400.0, c=0.0, t_end=1.0, rtol=1e-10, atol=1e-12, events=False, force=0.0, ramp=None, sample_dt=1e-3,
-            compiler="llvm"):
+            compiler="llvm", method="llvm"):
         p = np.array([k, c, force])
         plan = InputPlan(ramps={"x": ramp}) if ramp else InputPlan(constants={"x": 0.0})
         arrays = plan.arrays(["x"])
         mask = np.array([events])
-        return integrator().integrate(oscillators[compiler], np.array([1.0, 0.0]), 0.0, t_end, p, *arrays, rtol, atol,
-                                      1e-4, 1e-2, sample_dt, 0.0, mask, 10_000_000)
+        return integrator(method).integrate(oscillators[compiler], np.array([1.0, 0.0]), 0.0, t_end, p, *arrays,
+                                            rtol, atol, 1e-4, 1e-2, sample_dt, 0.0, mask, 10_000_000)
     return run
 
 
@@ -79,6 +80,39 @@ def test_both_compilers_give_one_solution(run):
     llvm, numba = run(c=4.0), run(c=4.0, compiler="numba")
     assert llvm[0] == numba[0] and llvm[5] == numba[5]
     np.testing.assert_allclose(llvm[4][: llvm[5]], numba[4][: numba[5]], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("events", [False, True])
+@pytest.mark.parametrize("compiler", ["llvm", "numba"])
+def test_both_integrators_give_the_same_bits(run, compiler, events):
+    # dopri_ir repeats dopri's arithmetic operation for operation: every returned number is equal.
+    ramp = Ramp(0.0, 0.3)
+    ir, nb = (run(c=4.0, force=50.0, ramp=ramp, events=events, rtol=1e-8, sample_dt=1.3e-3, compiler=compiler,
+                  method=method) for method in ("llvm", "numba"))
+    assert ir[0] == nb[0] and ir[1] == nb[1] and ir[5:] == nb[5:]
+    assert np.array_equal(ir[2], nb[2])
+    assert np.array_equal(ir[3][: ir[5]], nb[3][: nb[5]]) and np.array_equal(ir[4][: ir[5]], nb[4][: nb[5]])
+
+
+@pytest.mark.parametrize("kind", [0, 1, 2])
+def test_both_integrators_give_the_same_inputs_and_outputs(oscillators, kind):
+    # The inputs at many times (a ramp of each kind and a table column, between and on its rows),
+    # through the derivative (the acceleration holds f x(t)) and the named output.
+    plan = InputPlan(ramps={"x": Ramp(0.1, 0.4, kind)})
+    table = InputPlan(columns={"x": np.sin(np.arange(9.0))}, grid_t0=0.05, grid_dt=0.1)
+    t = np.concatenate([np.linspace(-0.1, 1.0, 97), 0.05 + 0.1 * np.arange(9)])
+    states = np.column_stack([np.cos(t), np.sin(3 * t)])
+    p = np.array([400.0, 4.0, 50.0])
+    for inputs in (plan.arrays(["x"]), table.arrays(["x"])):
+        ir, nb = integrator("llvm"), integrator("numba")
+        kernels_ = oscillators["llvm"]
+        d_ir = ir.evaluate_derivatives(kernels_, t, states, np.tile(p, (t.size, 1)), *inputs)
+        d_nb = nb.evaluate_derivatives(kernels_, t, states, np.tile(p, (t.size, 1)), *inputs)
+        assert np.array_equal(d_ir, d_nb)
+        assert np.array_equal(ir.evaluate_outputs(kernels_, t, states, p, *inputs, 1),
+                              nb.evaluate_outputs(kernels_, t, states, p, *inputs, 1))
+    ramp_x = (d_ir[:, 1] + p[0] * states[:, 0] + p[1] * states[:, 1]) / p[2]  # the last inputs: the table's
+    assert ramp_x[t.size - 9:] == pytest.approx(np.sin(np.arange(9.0)), abs=1e-12)  # on its rows, the rows
 
 
 def _exact(t, k, c):
@@ -123,5 +157,6 @@ def test_ramped_input_drives_the_model(run):
 
 
 def test_quintic_smooth_step():
-    assert integrator().quintic(0.0) == 0.0 and integrator().quintic(1.0) == 1.0 and integrator().quintic(0.5) == 0.5
-    assert integrator().quintic(-3.0) == 0.0 and integrator().quintic(4.0) == 1.0  # clamped: no runaway after the ramp
+    quintic = integrator("numba").quintic
+    assert quintic(0.0) == 0.0 and quintic(1.0) == 1.0 and quintic(0.5) == 0.5
+    assert quintic(-3.0) == 0.0 and quintic(4.0) == 1.0  # clamped: no runaway after the ramp

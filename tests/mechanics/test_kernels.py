@@ -84,12 +84,21 @@ _PROBE = textwrap.dedent('''
 ''')
 
 
-def test_a_first_run_after_a_compile_gives_the_bits_of_every_later_run(tmp_path):
+@pytest.mark.parametrize("compiler", ["llvm", "numba"])
+def test_a_first_run_after_a_compile_gives_the_bits_of_every_later_run(tmp_path, compiler):
     """The regression of a sweep whose Dask worker and parent differed in the 13th digit: numba's
-    compiled code depended on what the process had compiled or loaded before."""
-    env = dict(os.environ, BACKHAND_CACHE_DIR=str(tmp_path))
-    runs = [subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True)
-            for _ in range(2)]
-    assert "compiling" in runs[0].stderr and "compiling" not in runs[1].stderr
-    first, later = (json.loads(run.stdout) for run in runs)
-    assert first == later
+    compiled code depended on what the process had compiled or loaded before. The LLVM integrator's
+    machine code is compiled once (its object file) and loaded, unchanged, by the later run."""
+    env = dict(os.environ, BACKHAND_CACHE_DIR=str(tmp_path), BACKHAND_COMPILER=compiler)
+
+    def probe():
+        return subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True)
+
+    first = probe()
+    objects = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("backhand_dopri_*.o")}
+    later = probe()
+    if compiler == "numba":
+        assert "compiling" in first.stderr and "compiling" not in later.stderr
+    else:
+        assert len(objects) == 1 and {p: p.stat().st_mtime_ns for p in tmp_path.rglob("backhand_dopri_*.o")} == objects
+    assert json.loads(first.stdout) == json.loads(later.stdout)

@@ -7,7 +7,8 @@ one, compile in about 2 s. The printed Python source of a generated module stays
 definition of a model: its three straight-line functions (``model_terms``, ``model_events``,
 ``model_outputs``) are translated here from that source into LLVM IR, compiled with llvmlite
 (numba's own LLVM binding), kept in the model cache as machine code for this CPU, and handed to the
-one integrator (``mechanics.dopri``) as function pointers. ``BACKHAND_COMPILER=numba`` compiles
+one integrator (``mechanics.dopri_ir``, or numba's ``mechanics.dopri``) as function pointers.
+``BACKHAND_COMPILER=numba`` compiles
 the same functions with numba instead, as the ``cfunc`` functions the generated module declares (the
 reference: the same expressions, other rounding).
 
@@ -198,7 +199,7 @@ def translate(source: str, prefix: str) -> str:
     return str(module)
 
 
-def _target_machine():
+def target_machine():
     import llvmlite.binding as llvm
 
     llvm.initialize_native_target()
@@ -222,7 +223,7 @@ def compile_object(ir_text: str) -> bytes:
     """Optimise the IR (LLVM's -O2 pipeline) and return the machine code as an object file."""
     import llvmlite.binding as llvm
 
-    machine = _target_machine()
+    machine = target_machine()
     module = llvm.parse_assembly(ir_text)
     module.verify()
     passes = llvm.create_pass_builder(machine, llvm.create_pipeline_tuning_options(speed_level=2))
@@ -252,7 +253,7 @@ def model_kernels(source: str) -> tuple:
             if code is None:
                 code = compile_object(translate(source, prefix))
                 cache.write_checked(path, code)
-        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), _target_machine())
+        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), target_machine())
         engine.add_object_file(llvm.ObjectFileRef.from_data(code))
         engine.finalize_object()
         found = []

@@ -1,7 +1,7 @@
 """Compiled models: the fast path.
 
 :func:`compile_assembly` turns an assembly factory into a :class:`Model` (derived once, code
-generated, numba-compiled and cached on disk). A model is immutable; its inputs are described by
+generated, compiled to machine code and cached on disk). A model is immutable; its inputs are described by
 an :class:`InputPlan`; runs are prepared and solved by :mod:`backhand.mechanics.problem`.
 Parameters are run-time values: changing them never recompiles.
 """
@@ -212,9 +212,12 @@ def compile_assemblies(factories: Mapping[str, Callable[[], Assembly]]) -> dict[
 def _load_missing(factories, loaded_keys) -> None:
     missing = [key for key in factories if loaded_keys[key] not in _LOADED]
     if missing:
-        pending = None if _INTEGRATOR else _start_integrator()  # its children compile meanwhile
+        choice = kernels.compiler()
+        pending = None if choice in _INTEGRATORS or choice == "llvm" else _start_numba_integrator()
         compiled = {key: _functions(key, factories[key], loaded_keys[key][0]) for key in missing}
-        shared = _finish_integrator(*pending) if pending else _INTEGRATOR[0]
+        if pending:  # numba's integrator compiled in its children meanwhile
+            _INTEGRATORS[choice] = _finish_numba_integrator(*pending)
+        shared = integrator()
         for key, (functions, header) in compiled.items():
             _LOADED[loaded_keys[key]] = Model(key, functions, shared, *(tuple(header[name]) for name in HEADER),
                                               factories[key])
@@ -266,18 +269,34 @@ def _functions(key: str, factory: Callable[[], Assembly], full_key: str):
     return functions, {name: getattr(module, name) for name in HEADER}
 
 
-# The integrator's compiled entry points, in the order every process loads them.
+# numba's integrator's compiled entry points, in the order every process loads them.
 ENTRY_POINTS = ("integrate", "evaluate_derivatives", "evaluate_outputs")
-_INTEGRATOR: list = []
+_INTEGRATORS: dict[str, object] = {}  # compiler -> its integrator
 _COMPILE_GUARD = threading.RLock()
 
 
-def integrator():
-    """The one compiled integrator (``mechanics/dopri.py``, copied into the model cache): compiled
-    on a first run in two child processes (numba compiles one function at a time in a process),
-    then loaded here in one fixed order, in every process.
+def integrator(compiler: str | None = None):
+    """The one integrator of a compiler (default this process's, ``kernels.compiler``):
+    ``mechanics.dopri_ir`` (LLVM, the default; well under a second to compile on a first run) or
+    ``mechanics.dopri`` compiled by numba. The two give the same numbers to the last bit."""
+    choice = compiler or kernels.compiler()
+    with _COMPILE_GUARD:
+        if choice not in _INTEGRATORS:
+            if choice == "llvm":
+                from backhand.mechanics import dopri_ir
 
-    Entry points share callees (``model_rhs``, ``solve_spd``, ...), compiled into each caller's
+                _INTEGRATORS[choice] = dopri_ir.integrator()
+            else:
+                _INTEGRATORS[choice] = _finish_numba_integrator(*_start_numba_integrator())
+        return _INTEGRATORS[choice]
+
+
+def _start_numba_integrator():
+    """numba's integrator (``mechanics/dopri.py``, copied into the model cache): compiled on a first
+    run in two child processes (numba compiles one function at a time in a process), then loaded
+    here in one fixed order, in every process.
+
+    Entry points share callees (``model_rhs``, ``evaluate_inputs``), compiled into each caller's
     library, and the code an entry point runs depends on what the process compiled or loaded
     before it: copies optimised inside different callers differ in the last bits. Measured on
     trial 36: the one-point derivative gave other last digits once ``integrate`` was loaded, and
@@ -285,11 +304,6 @@ def integrator():
     forces, and from them every peak load, differed in the 13th digit between the first run after a
     compile, a later run and a Dask worker. Compiling only in children and loading in one order
     makes a run's numbers the same in every process."""
-    with _COMPILE_GUARD:
-        return _INTEGRATOR[0] if _INTEGRATOR else _finish_integrator(*_start_integrator())
-
-
-def _start_integrator():
     import numba
     from numba.core.errors import NumbaExperimentalFeatureWarning
 
@@ -301,15 +315,14 @@ def _start_integrator():
     if all(any((path.parent / "__pycache__").glob(f"{path.stem}.{entry}-*.nbi")) for entry in ENTRY_POINTS):
         return module, []
     progress("compiling the integrator (once per version and machine)")
-    # integrate alone takes numba about 8 s, the other two together about 6 (each on its own, 1.9
-    # and 4.7): so the longer child is as short as it can be
+    # integrate, the longest to compile, alone in one child and the other two in the other
     parts = (ENTRY_POINTS[:1], ENTRY_POINTS[1:])
     return module, [(part, subprocess.Popen([sys.executable, "-m", "backhand.mechanics.model", "--compile", str(path),
                                              *part], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE))
                     for part in parts]
 
 
-def _finish_integrator(module, children):
+def _finish_numba_integrator(module, children):
     for part, child in children:
         _, err = child.communicate()
         if child.returncode != 0:  # compiled below, in this process
@@ -318,7 +331,6 @@ def _finish_integrator(module, children):
                      "where the last digits can differ from a later run's")
     for entry in ENTRY_POINTS:
         _call(module, entry)
-    _INTEGRATOR.append(module)
     return module
 
 
