@@ -15,12 +15,8 @@ The few things a newcomer needs are here at the top (docs/python.md walks throug
 They are imported on first use, not here: ``import backhand`` loads no numerical library.
 """
 
-__version__ = "0.1.0"
-__citation__ = ("Glynn, J. A. (2007). A 3D subject-specific simulation model of one-handed tennis backhand "
-                "groundstrokes. PhD thesis, Loughborough University. Software: backhand " + __version__ +
-                " (see CITATION.cff).")
-
-from backhand.errors import InputError  # noqa: E402
+from backhand.errors import InputError
+from backhand.version import __citation__, __version__
 
 # Public name -> (module, attribute in it; None for the module itself). Kept as text so that
 # nothing heavy is imported until a name is used (PEP 562's module __getattr__).
@@ -34,9 +30,6 @@ _LAZY = {
     "solve_batch": ("backhand.mechanics.problem", "solve_batch"),
     "write_outputs": ("backhand.report.backhand", "write_outputs"),
     "sweep": ("backhand.api", "sweep"),
-    # backhand.parameters is the parameters package, made callable (parameters/__init__.py); its
-    # call comes here, because listing a simulation's parameters needs the simulation above it.
-    "_parameter_table": ("backhand.api", "parameter_table"),
 }
 
 __all__ = ["InputError", "__citation__", "__version__", "parameters", *(n for n in _LAZY if not n.startswith("_"))]

@@ -1,7 +1,22 @@
-"""The layout's promise: parts -> models -> simulation -> studies, with no import circles.
+"""The layout's promise: parts -> models -> simulation -> studies -> cli, with no import circles.
 
-Every import of a ``backhand`` module, at the top of a file or inside a function, is an arrow;
-an arrow may not lead back, neither between modules nor between the top-level packages."""
+Every tie between two backhand modules is an arrow:
+
+* an import, at the top of a file or inside a function;
+* a name in a package's lazy table (``_LAZY``: a module and an attribute, imported on first use),
+  as in the package root and in ``backhand.motion``;
+* a string that is the name of a backhand module (``"backhand.models.backhand"`` in codegen's
+  ``SHIPPED_MODELS``, ``python -m backhand.cli`` run in a child process).
+
+The package root is checked like any other module. It is the top (its lazy names reach down to
+api, simulation, mechanics, report), so nothing below it may import it; the version lives in
+``backhand.version`` for that. No arrow may lead back, neither between modules nor between the
+rooms (the top-level packages and modules). The ties back up that exist today are listed in
+``KNOWN_UPWARD``, each with the reason it stays; any other one fails, and so does a listed one that
+is gone (take it off the list).
+
+docs/architecture.md draws this graph; ``python tools/layout.py`` redraws it (its text block must
+be what :func:`layout_text` gives, a test checks)."""
 
 import ast
 from pathlib import Path
@@ -9,6 +24,23 @@ from pathlib import Path
 import backhand
 
 PACKAGE = Path(backhand.__file__).parent
+ROOT = PACKAGE.parents[1]
+
+# (from module, to module): why the tie back up stays.
+KNOWN_UPWARD = {
+    ("backhand.parameters", "backhand.api"):
+        "backhand.parameters(36), the parameter table at the package root, is the parameters package made callable "
+        "(docs/decisions.md, issue 21); listing a run's parameters needs the simulation, so the call imports api "
+        "when it is made",
+    ("backhand.motion.kane", "backhand"):
+        "prints backhand.__version__ into the joint-load module it generates; kane.py is one of the sources hashed "
+        "into the shipped generated/kane-chain.py, so its imports cannot change without regenerating that file",
+    ("backhand.mechanics.codegen", "backhand.models.backhand"):
+        "SHIPPED_MODELS names the registry of the shipped models as text (for regenerate-shipped and the child "
+        "process that derives a model); codegen.py is hashed into the shipped models",
+    ("backhand.simulation.benchmark", "backhand.cli"):
+        "times the command line's cold start in a child process (python -m backhand.cli simulate); no import",
+}
 
 
 def _module_name(path: Path) -> str:
@@ -18,27 +50,56 @@ def _module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def _imports() -> dict[str, set[str]]:
+def _lazy_targets(node: ast.Assign, package: str, modules) -> list[str]:
+    """The modules a ``_LAZY = {name: (module, attribute)}`` table names (full, or relative to its package)."""
+    found = []
+    for item in ast.walk(node.value):
+        if isinstance(item, ast.Tuple) and item.elts and isinstance(item.elts[0], ast.Constant) \
+                and isinstance(item.elts[0].value, str):
+            text = item.elts[0].value
+            found += [name for name in (text, f"{package}.{text}") if name in modules]
+    return found
+
+
+def arrows_with_kinds() -> dict[tuple[str, str], set[str]]:
+    """(from module, to module) -> how the tie is made: "import", "lazy", "string"."""
     modules = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
-    arrows: dict[str, set[str]] = {name: set() for name in modules}
+    kinds: dict[tuple[str, str], set[str]] = {}
     for name, path in modules.items():
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        found: list[tuple[str, str]] = []
         for node in ast.walk(ast.parse(path.read_text())):
-            targets = []
             if isinstance(node, ast.Import):
-                targets = [alias.name for alias in node.names]
+                found += [(alias.name, "import") for alias in node.names]
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
                 if node.level:
                     base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + [base]).strip(".")
-                targets = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
-                           for alias in node.names]
-            for target in targets:
-                while target and target not in modules:
-                    target = target.rpartition(".")[0]
-                if target.startswith("backhand") and target != name:
-                    arrows[name].add(target)
+                found += [(f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base, "import")
+                          for alias in node.names]
+            elif isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "_LAZY"
+                                                      for t in node.targets):
+                found += [(target, "lazy") for target in _lazy_targets(node, package, modules)]
+            elif isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                    and node.value.startswith("backhand.") and node.value in modules:
+                found.append((node.value, "string"))
+        for target, kind in found:
+            while target and target not in modules:
+                target = target.rpartition(".")[0]
+            if target.startswith("backhand") and target != name:
+                kinds.setdefault((name, target), set()).add(kind)
+    return kinds
+
+
+def _imports() -> dict[str, set[str]]:
+    arrows: dict[str, set[str]] = {_module_name(p): set() for p in PACKAGE.rglob("*.py")}
+    for source, target in arrows_with_kinds():
+        arrows[source].add(target)
     return arrows
+
+
+def _without_known(arrows: dict[str, set[str]]) -> dict[str, set[str]]:
+    return {m: {t for t in ts if (m, t) not in KNOWN_UPWARD} for m, ts in arrows.items()}
 
 
 def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -64,28 +125,127 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
 
 
 def _package(module: str) -> str:
+    """A module's room: its top-level package or module (``backhand`` for the root itself)."""
     parts = module.split(".")
     return ".".join(parts[:2])
 
 
+def _module_graph(arrows: dict[str, set[str]]) -> dict[str, set[str]]:
+    # A top-level package's __init__ re-exporting its own modules is not a circle of the layout (the
+    # root's names are: the root is checked as the top).
+    return {m: {t for t in ts if not (m != "backhand" and m == _package(m) and t.startswith(m + "."))}
+            for m, ts in arrows.items()}
+
+
+def rooms(arrows: dict[str, set[str]]) -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {}
+    for module, targets in arrows.items():
+        room = _package(module)
+        graph.setdefault(room, set()).update(_package(t) for t in targets if _package(t) != room)
+    return graph
+
+
+def floors(graph: dict[str, set[str]]) -> dict[str, int]:
+    """Each room's floor in a graph without circles: 0 for a room that imports no other, else one
+    above the highest room it imports."""
+    floor: dict[str, int] = {}
+
+    def of(room):
+        if room not in floor:
+            floor[room] = 1 + max((of(t) for t in graph.get(room, ())), default=-1)
+        return floor[room]
+
+    for room in graph:
+        of(room)
+    return floor
+
+
+def _short(room: str) -> str:
+    name = room.removeprefix("backhand.")
+    return "backhand (the root)" if room == "backhand" else name + ("/" if (PACKAGE / name).is_dir() else ".py")
+
+
+def layout_text() -> str:
+    """The rooms by floor, top first, each with the rooms it imports, then the ties back up: the
+    text block of docs/architecture.md."""
+    graph = rooms(_without_known(_imports()))
+    floor = floors(graph)
+    lines = []
+    for level in range(max(floor.values()), -1, -1):
+        for room in sorted(r for r in graph if floor[r] == level):
+            down = [_short(t).rstrip("/") for t in sorted(graph[room], key=lambda t: (-floor[t], t))]
+            line = f"{level:>2}  {_short(room):<20} ->"
+            for name in down or ["(nothing of the package)"]:
+                if len(line) + len(name) > 96:
+                    lines.append(line)
+                    line = " " * 27
+                line += f" {name},"
+            lines.append(line.rstrip(","))
+        lines.append("")
+    lines.append("ties back up (tests/architecture/test_imports.py, KNOWN_UPWARD):")
+    lines += [f"    {source} -> {target}" for source, target in sorted(KNOWN_UPWARD)]
+    return "\n".join(lines)
+
+
 def test_no_module_imports_itself_back():
-    arrows = _imports()
-    # A package's __init__ re-exporting its own modules is not a circle of the layout.
-    graph = {m: {t for t in ts if not (m == _package(m) and t.startswith(m + "."))} for m, ts in arrows.items()}
+    graph = _module_graph(_without_known(_imports()))
     assert _cycle(graph) is None, f"import circle: {' -> '.join(_cycle(graph))}"
 
 
 def test_no_package_imports_back_up():
-    graph: dict[str, set[str]] = {}
-    for module, targets in _imports().items():
-        graph.setdefault(_package(module), set()).update(
-            _package(t) for t in targets if _package(t) != _package(module) and _package(t) != "backhand")
+    graph = rooms(_without_known(_imports()))
     assert _cycle(graph) is None, f"package circle: {' -> '.join(_cycle(graph))}"
 
 
-def test_the_graph_sees_known_arrows():
-    """The checker itself: it must see the arrows that are there."""
+def test_each_known_tie_back_up_is_there_and_closes_a_circle():
+    """The list holds what is there and nothing that need not be listed."""
     arrows = _imports()
-    assert "backhand.mechanics.assembly" in arrows["backhand.components.frame"]
-    assert "backhand.components.stringbed" in arrows["backhand.models.rigs"]
+    clean = _without_known(arrows)
+    for (source, target), why in KNOWN_UPWARD.items():
+        assert why and target in arrows[source], f"{source} -> {target} is gone: take it off KNOWN_UPWARD"
+        back = {m: set(ts) | ({target} if m == source else set()) for m, ts in clean.items()}
+        assert _cycle(_module_graph(back)) or _cycle(rooms(back)), f"{source} -> {target} closes no circle"
+
+
+def test_the_graph_sees_known_arrows():
+    """The checker itself: it must see the arrows that are there, however they are made."""
+    kinds = arrows_with_kinds()
+    assert kinds[("backhand.components.frame", "backhand.mechanics.assembly")] == {"import"}
+    assert ("backhand.models.rigs", "backhand.components.stringbed") in kinds
+    assert "lazy" in kinds[("backhand", "backhand.api")]  # the root's lazy table
+    assert "lazy" in kinds[("backhand.motion", "backhand.motion.trials")]  # a relative one
+    assert kinds[("backhand.mechanics.codegen", "backhand.models.backhand")] == {"string"}
+    assert ("backhand.mechanics.model", "backhand.mechanics.model") not in kinds  # its own name is no arrow
     assert _cycle({"a": {"b"}, "b": {"a"}}) == ["a", "b", "a"]
+    assert floors({"a": {"b"}, "b": {"c"}, "c": set()}) == {"a": 2, "b": 1, "c": 0}
+
+
+def _private_uses(path: Path) -> list[str]:
+    """``from backhand.x import _name`` and ``module._name`` where ``module`` is a backhand module."""
+    uses, modules = [], {}
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("backhand")):
+            for alias in node.names:
+                if alias.name.startswith("_") and not alias.name.startswith("__"):
+                    uses.append(f"{path.name}:{node.lineno} imports {alias.name}")
+                modules[alias.asname or alias.name] = alias.name
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("backhand"):
+                    modules[alias.asname or alias.name.split(".")[0]] = alias.name
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+            base = node.value
+            while isinstance(base, ast.Attribute):
+                base = base.value
+            if isinstance(base, ast.Name) and base.id in modules:
+                uses.append(f"{path.name}:{node.lineno} uses {ast.unparse(node)}")
+    return uses
+
+
+def test_no_private_name_crosses_a_module():
+    """A name shared between modules is public: no ``_name`` is imported or reached from another module."""
+    uses = [use for path in sorted(PACKAGE.rglob("*.py")) if "generated" not in path.parts
+            for use in _private_uses(path)]
+    assert uses == []

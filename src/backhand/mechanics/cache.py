@@ -21,14 +21,14 @@ from collections.abc import Callable, Iterable
 from contextlib import contextmanager
 from pathlib import Path
 
-import backhand
 from backhand.errors import InputError
 from backhand.files import write_atomic
+from backhand.version import __version__
 
 log = logging.getLogger(__name__)
 
 _CHECKSUM_PREFIX = "# checksum: "
-PACKAGE_DIR = Path(backhand.__file__).parent
+PACKAGE_DIR = Path(__file__).parent.parent
 
 
 def cache_dir() -> Path:
@@ -41,7 +41,7 @@ def cache_dir() -> Path:
     else:
         base = os.environ.get("XDG_CACHE_HOME") or (Path.home() / ".cache")
         path = Path(base) / "backhand"
-    path = path / f"v{backhand.__version__}"
+    path = path / f"v{__version__}"
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write-test-{os.getpid()}-{threading.get_ident()}"  # threads probe at once

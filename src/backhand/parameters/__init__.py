@@ -301,9 +301,9 @@ class _CallablePackage(types.ModuleType):
     every parameter path of a simulation as a table (path, value, unit, source, range)."""
 
     def __call__(self, trial: Any = 36, racket: str | Path | None = None, **options: Any):
-        import backhand  # the root is always imported before its subpackages; it owns the call
+        from backhand.api import parameter_table  # above this package: a known upward tie (tests/architecture)
 
-        return backhand._parameter_table(trial, racket, **options)
+        return parameter_table(trial, racket, **options)
 
 
 sys.modules[__name__].__class__ = _CallablePackage

@@ -17,12 +17,12 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from backhand import __citation__, __version__
 from backhand.errors import InputError
 from backhand.files import publish, temporary_beside
 from backhand.report.folder_lock import folder_lock
 from backhand.report.html import report_page
 from backhand.report.plots import LOADING_PANELS, loading_figure, save_figure, series_figure, tendon_figure
+from backhand.version import __citation__, __version__
 
 # key: (file name, caption, columns, what the y axis shows when there are several)
 FIGURES = {

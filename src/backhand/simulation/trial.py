@@ -25,7 +25,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from backhand import __version__
 from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion import kane
@@ -61,6 +60,7 @@ from backhand.simulation.summary import (
     time_average,
 )
 from backhand.simulation.wobbling import run_wobbling, wobbling_problem
+from backhand.version import __version__
 
 # The steps live in the modules named above; these are the names callers reach through this one.
 __all__ = ["BackhandResult", "ChainParameters", "HANDLE_COORDINATES", "INITIAL_FORCES", "RacketProblem", "Setup",

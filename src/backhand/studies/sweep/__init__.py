@@ -28,7 +28,7 @@ def versions() -> dict[str, str]:
     import numpy
     import scipy
 
-    from backhand import __version__
+    from backhand.version import __version__
 
     return {"backhand_version": __version__, "numpy_version": numpy.__version__, "scipy_version": scipy.__version__,
             "numba_version": numba.__version__}
