@@ -35,6 +35,9 @@ class ParameterSet(Mapping):
 
     def __init__(self, entries: Iterable[Parameter]):
         self._entries = {e.path: e for e in entries}
+        # Built once when first asked (the set never changes): prefix -> section, and the rows.
+        self._sections: dict[str, dict[str, Any]] = {}
+        self._rows: list[dict] | None = None
 
     @classmethod
     def from_preset(cls, prefix: str, preset: Preset, schema: Schema) -> ParameterSet:
@@ -66,9 +69,13 @@ class ParameterSet(Mapping):
         return InputError(path, "not a parameter of this simulation", fix)
 
     def section(self, prefix: str) -> dict[str, Any]:
-        """Values under ``prefix.``, keyed by the rest of their path."""
-        head = prefix + "."
-        return {path[len(head):]: e.value for path, e in self._entries.items() if path.startswith(head)}
+        """Values under ``prefix.``, keyed by the rest of their path (a new dict each call). Kept
+        once found: a run asks for its options some twenty times, each a scan of every path."""
+        if prefix not in self._sections:
+            head = prefix + "."
+            self._sections[prefix] = {path[len(head):]: e.value for path, e in self._entries.items()
+                                      if path.startswith(head)}
+        return dict(self._sections[prefix])
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> ParameterSet:
         entries = dict(self._entries)
@@ -91,4 +98,7 @@ class ParameterSet(Mapping):
         return ParameterSet(entries.values())
 
     def rows(self) -> list[dict]:
-        return [e.as_row() for e in self._entries.values()]
+        """Every entry as a row (new dicts each call; built once, as every run's record asks)."""
+        if self._rows is None:
+            self._rows = [e.as_row() for e in self._entries.values()]
+        return [dict(row) for row in self._rows]

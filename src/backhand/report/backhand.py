@@ -234,7 +234,11 @@ def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any],
     try:  # NetCDF needs the optional extra: pip install "backhand[netcdf]"
         import xarray
 
-        dataset = xarray.Dataset.from_dataframe(result.series.set_index("time_s"))
+        # Built from the columns: Dataset.from_dataframe aligns each of some 300 columns on the index
+        # in turn (1.4 s of a first run's 8 s).
+        series = result.series
+        dataset = xarray.Dataset({c: ("time_s", series[c].to_numpy()) for c in series.columns if c != "time_s"},
+                                 coords={"time_s": series["time_s"].to_numpy()})
         dataset.attrs.update({"trial": result.trial, "reconstructed_motion": int(result.summary["reconstructed"]),
                               "racket": result.summary["racket"], "point": result.summary["point"],
                               "backhand_version": result.parameters["backhand_version"]})

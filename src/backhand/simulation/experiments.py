@@ -155,7 +155,7 @@ class StringbedImpact:
         v = solution.final_state[i:i + 3]
         v_tangent = v[2] if self.plane == "longitudinal" else v[0]
         impact = _impact(self.point)
-        trace = solution.outputs()
+        trace = solution.output_columns()  # arrays, not a frame: a batch's threads share the GIL here
         deflection = sum(w * trace[f"string_deflection_{r}_{c}_m"] for (r, c), w in impact.weights)
         return {
             "racket": self.racket.name, "point": list(impact.nearest), "impact_mm": impact.place_mm,
@@ -167,8 +167,8 @@ class StringbedImpact:
             "speed_out_m_s": float(np.linalg.norm(v)),
             "rebound_angle_deg": float(math.degrees(math.atan2(v_tangent, v[1]))),
             "speed_within_fitted_range": speed_in_fitted_range(self.ball, self.normal_speed),
-            "trace": pd.DataFrame({"time_s": trace["time_s"], "ball_force_n": trace["ball_force_n"],
-                                   "string_deflection_m": deflection}),
+            "trace": pd.DataFrame(np.column_stack([trace["time_s"], trace["ball_force_n"], deflection]),
+                                  columns=["time_s", "ball_force_n", "string_deflection_m"]),
         }
 
 
