@@ -100,3 +100,13 @@ def test_a_state_at_some_of_its_samples_is_the_state_computed_there():
                                        atol=1e-13, err_msg=f"{name}.{field}")
     for a, b in zip(part.inputs, direct.inputs, strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("shape", [(3,), (200, 3), (4, 5, 3)])
+def test_the_chains_cross_product_is_numpys_to_the_bit(shape):
+    rng = np.random.default_rng(7)
+    a = rng.normal(size=shape) * 10.0 ** rng.uniform(-4, 4, size=shape)
+    b = rng.normal(size=shape)
+    assert np.array_equal(rot.cross(a, b), np.cross(a, b))
+    one = a.reshape(-1, 3)[0]  # one vector against many: broadcast as numpy does
+    assert np.array_equal(rot.cross(one, b), np.cross(one, b))

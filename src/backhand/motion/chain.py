@@ -147,8 +147,8 @@ class BodyKinematics:
         w, al = self.angular_velocity, self.angular_acceleration
         return PointKinematics(
             self.origin.position + r,
-            self.origin.velocity + np.cross(w, r),
-            self.origin.acceleration + np.cross(al, r) + np.cross(w, np.cross(w, r)),
+            self.origin.velocity + rotations.cross(w, r),
+            self.origin.acceleration + rotations.cross(al, r) + rotations.cross(w, rotations.cross(w, r)),
         )
 
     def to_body(self, vectors) -> np.ndarray:

@@ -34,6 +34,17 @@ def rot_z(a: np.ndarray) -> np.ndarray:
     return _axis_rotation(a, 0, 1)
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of (..., 3) arrays, by the same products and differences (so the same numbers),
+    without its axis handling, which costs ten times the arithmetic on a trial's arrays."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    out = np.empty(a.shape)
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def _turned(parent: np.ndarray, a: np.ndarray, first: int, second: int) -> np.ndarray:
     """``parent @ _axis_rotation(a, first, second)``, column by column: two columns mix, the third
     stays (a batched 3 x 3 product in numpy costs four times as much)."""
@@ -89,8 +100,8 @@ def compose(parent_rotation, parent_omega, parent_alpha, q, qd, qdd):
     omega = w2 + qd[:, 2:3] * k3
     alpha = (
         parent_alpha
-        + qdd[:, :1] * k1 + qd[:, :1] * np.cross(parent_omega, k1)
-        + qdd[:, 1:2] * k2 + qd[:, 1:2] * np.cross(w1, k2)
-        + qdd[:, 2:3] * k3 + qd[:, 2:3] * np.cross(w2, k3)
+        + qdd[:, :1] * k1 + qd[:, :1] * cross(parent_omega, k1)
+        + qdd[:, 1:2] * k2 + qd[:, 1:2] * cross(w1, k2)
+        + qdd[:, 2:3] * k3 + qd[:, 2:3] * cross(w2, k3)
     )
     return child, omega, alpha

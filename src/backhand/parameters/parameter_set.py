@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 from backhand.errors import InputError
@@ -25,6 +26,15 @@ class Parameter:
     source: str
 
     def as_row(self) -> dict:
+        row = dict(self._row)
+        if row["range"] is not None:
+            row["range"] = list(row["range"])
+        return row
+
+    @cached_property
+    def _row(self) -> dict:
+        # Built once per entry: the sets derived by overrides share their other entries, and every
+        # run records its set's rows.
         spec = self.spec
         return {"path": self.path, "value": self.value, "unit": spec.unit if spec else "",
                 "source": self.source, "range": spec.range if spec else None}
@@ -35,9 +45,7 @@ class ParameterSet(Mapping):
 
     def __init__(self, entries: Iterable[Parameter]):
         self._entries = {e.path: e for e in entries}
-        # Built once when first asked (the set never changes): prefix -> section, and the rows.
-        self._sections: dict[str, dict[str, Any]] = {}
-        self._rows: list[dict] | None = None
+        self._sections: dict[str, dict[str, Any]] = {}  # prefix -> section, once asked (the set never changes)
 
     @classmethod
     def from_preset(cls, prefix: str, preset: Preset, schema: Schema) -> ParameterSet:
@@ -98,7 +106,4 @@ class ParameterSet(Mapping):
         return ParameterSet(entries.values())
 
     def rows(self) -> list[dict]:
-        """Every entry as a row (new dicts each call; built once, as every run's record asks)."""
-        if self._rows is None:
-            self._rows = [e.as_row() for e in self._entries.values()]
-        return [dict(row) for row in self._rows]
+        return [e.as_row() for e in self._entries.values()]
