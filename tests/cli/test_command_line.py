@@ -1,16 +1,10 @@
 """The command-line contract: one JSON object on stdout with --json; bad input refused with one
-line on stderr, exit status 2, no traceback."""
+line on stderr, exit status 2, no traceback. In this process (the ``run_cli`` fixture); what a
+fresh process adds is tests/cli/test_robustness.py's and test_quick_refusal.py's."""
 
 import json
-import subprocess
-import sys
 
 import pytest
-
-
-def _run(*args):
-    return subprocess.run([sys.executable, "-m", "backhand.cli", *args], capture_output=True, text=True,
-                          timeout=600)
 
 
 @pytest.mark.parametrize("args, field", [
@@ -31,8 +25,8 @@ def _run(*args):
     (["simulate", "--trial", "36", "--arm", "torque-driven", "--set", "options.racket=false"], "options.arm"),
     (["study", "impact-location", "--grip", "loose,firm"], "--grip"),
 ])
-def test_bad_input_is_one_clear_line(args, field):
-    result = _run(*args, "--json")
+def test_bad_input_is_one_clear_line(args, field, run_cli):
+    result = run_cli(*args, "--json")
     assert result.returncode == 2
     assert result.stdout == ""
     assert "Traceback" not in result.stderr
@@ -40,13 +34,13 @@ def test_bad_input_is_one_clear_line(args, field):
     assert len(lines) == 1 and field in lines[0]
 
 
-def test_json_output_is_one_object():
-    result = _run("experiment", "static", "--racket", "lm8-57", "--point", "centre", "--mass", "10.74", "--json")
+def test_json_output_is_one_object(run_cli):
+    result = run_cli("experiment", "static", "--racket", "lm8-57", "--point", "centre", "--mass", "10.74", "--json")
     assert result.returncode == 0
     data = json.loads(result.stdout)
     assert data["deflection_mm"] > 0
 
 
-def test_presets_lists_the_bundled_rackets():
-    data = json.loads(_run("presets", "--json").stdout)
+def test_presets_lists_the_bundled_rackets(run_cli):
+    data = json.loads(run_cli("presets", "--json").stdout)
     assert {"lm-prestige-57", "lm-prestige-70", "lm8-57", "lm8-75"} <= set(data["rackets"])

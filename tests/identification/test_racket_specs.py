@@ -4,8 +4,6 @@ the refusals, and a table of a few hundred rackets."""
 import csv
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -259,28 +257,25 @@ def test_a_bad_row_is_refused_by_its_line_unless_skipped():
     assert len(done) == 2 and refused[0]["line"] == 3
 
 
-def test_command_line_writes_a_preset_every_command_takes(tmp_path):
+def test_command_line_writes_a_preset_every_command_takes(tmp_path, run_cli):
     out = tmp_path / "my-racket.toml"
     args = ["--mass-g", "318", "--strung", "--balance-cm", "32.5", "--swingweight", "325", "--ra", "63",
             "--length-in", "27", "--head-in2", "98", "--pattern", "16x19", "--tension-lbs", "55"]
-    run = subprocess.run([sys.executable, "-m", "backhand.cli", "racket", "from-specs", *args, "--out", str(out),
-                          "--json"], capture_output=True, text=True)
+    run = run_cli("racket", "from-specs", *args, "--out", str(out), "--json")
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
     assert set(result) >= {"racket", "estimated", "checks"}
     assert isinstance(result["estimated"], list) and isinstance(result["checks"], dict)
     assert load_racket(str(out)).name == "my-racket"
-    bad = subprocess.run([sys.executable, "-m", "backhand.cli", "racket", "from-specs", *args, "--length-in", "31"],
-                         capture_output=True, text=True)
+    bad = run_cli("racket", "from-specs", *args, "--length-in", "31")
     assert bad.returncode == 2 and "Appendix II" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
 
 
-def test_csv_command_writes_one_preset_a_row_and_a_summary(tmp_path):
+def test_csv_command_writes_one_preset_a_row_and_a_summary(tmp_path, run_cli):
     rows = _table(4)
     path = _write_csv(tmp_path / "rackets.csv", rows)
     out = tmp_path / "presets"
-    run = subprocess.run([sys.executable, "-m", "backhand.cli", "racket", "from-specs", "--csv", str(path),
-                          "--out-dir", str(out), "--json"], capture_output=True, text=True)
+    run = run_cli("racket", "from-specs", "--csv", str(path), "--out-dir", str(out), "--json")
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
     assert result["count"] == 4 and math.isfinite(result["per_racket_ms"])

@@ -2,8 +2,6 @@
 places, accumulated load counted against the stated threshold."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -76,9 +74,8 @@ def test_session_strokes_equal_single_runs_and_counts_follow_the_threshold():
         assert low <= mid <= high
 
 
-def test_command_line_session_json_shape(tmp_path):
-    run = subprocess.run([sys.executable, "-m", "backhand.cli", "session", "--strokes", "3", "--players", "elite",
-                          "--out", str(tmp_path / "s"), "--json"], capture_output=True, text=True, timeout=900)
+def test_command_line_session_json_shape(tmp_path, run_cli):
+    run = run_cli("session", "--strokes", "3", "--players", "elite", "--out", str(tmp_path / "s"), "--json")
     assert run.returncode == 0, run.stderr
     report = json.loads(run.stdout)
     elite = report["players"]["elite"]

@@ -1,8 +1,6 @@
 """``backhand study rackets``: several rackets on one trial, solved together, ranked."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -73,17 +71,15 @@ def test_points_and_rackets_are_checked():
         rackets.check_rackets(["no-such-racket"])
 
 
-def test_command_line_json_csv_plot_markdown(tmp_path, spec_racket):
+def test_command_line_json_csv_plot_markdown(tmp_path, spec_racket, run_cli):
     csv_path, plot, doc = tmp_path / "rows.csv", tmp_path / "rackets.png", tmp_path / "rackets.md"
-    run = subprocess.run([sys.executable, "-m", "backhand.cli", "study", "rackets", "--rackets",
-                          f"lm8-57,{spec_racket}", "--trial", "36", "--points", "0,0;1,0", "--json", "--csv",
-                          str(csv_path), "--plot", str(plot), "--markdown", str(doc)], capture_output=True, text=True)
+    run = run_cli("study", "rackets", "--rackets", f"lm8-57,{spec_racket}", "--trial", "36", "--points", "0,0;1,0",
+                  "--json", "--csv", str(csv_path), "--plot", str(plot), "--markdown", str(doc))
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
     assert len(result["rows"]) == 4 and result["points"] == ["0,0", "1,0"]
     assert csv_path.read_text().count("\n") == 5
     assert plot.stat().st_size > 1000
     assert "### overall" in doc.read_text()
-    bad = subprocess.run([sys.executable, "-m", "backhand.cli", "study", "rackets", "--rackets", "lm8-57",
-                          "--set", "racket.stringbed.initial_tension_n=700"], capture_output=True, text=True)
+    bad = run_cli("study", "rackets", "--rackets", "lm8-57", "--set", "racket.stringbed.initial_tension_n=700")
     assert bad.returncode == 2 and "racket file" in bad.stderr
