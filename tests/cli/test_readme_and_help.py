@@ -49,8 +49,13 @@ def test_every_option_the_readme_shows_exists(line):
     assert not [name for name in shown if name not in known], line
 
 
-@pytest.mark.parametrize("words", sorted({" ".join(_command(build_parser(), shlex.split(line)[1:])[0].prog.split()[1:])
-                                          for line in COMMANDS}))
+def _help_words(lines: list[str]) -> list[str]:
+    """The command words of each README line (one parser for them all: collection builds little)."""
+    parser = build_parser()
+    return sorted({" ".join(_command(parser, shlex.split(line)[1:])[0].prog.split()[1:]) for line in lines})
+
+
+@pytest.mark.parametrize("words", _help_words(COMMANDS))
 def test_each_readme_command_has_help(words, capsys):
     with pytest.raises(SystemExit) as stop:
         build_parser().parse_args([*words.split(), "--help"])

@@ -13,21 +13,24 @@ from backhand.motion.reconstruct import reconstruct
 from backhand.motion.spline import JointAngleHistory
 from backhand.motion.trials import load_trial, trial_targets
 
-# Trial 36 with the racket at rest in the hand and the prior-only swing (chapter 2's shape), as the
-# twin was written: it tests the procedure, not the trial. With the listing's in-hand speeds the
-# least-squares fit slid along the hypothenar/thenar stiffness ridge (their sum held) and stopped at
-# 1.4 times the planted score; on the constrained motion, in 60 evaluations, at 1.55 times.
-_AT_REST = dataclasses.replace(load_trial(36), racket_in_hand_handle_velocity_m_s=np.zeros(3),
-                               racket_in_hand_angle_rates_rad_s=np.zeros(3))
-_PRIOR_ONLY = reconstruct(trial_targets(_AT_REST), method="priors")
-AT_REST_36 = _AT_REST.with_motion(
-    JointAngleHistory(_PRIOR_ONLY.time_s, _PRIOR_ONLY.values, noise_sd=0.0, source="prior-only, RECONSTRUCTED"),
-    "trial 36, prior-only RECONSTRUCTED motion")
+
+@pytest.fixture(scope="module")
+def at_rest_36():
+    """Trial 36 with the racket at rest in the hand and the prior-only swing (chapter 2's shape), as
+    the twin was written: it tests the procedure, not the trial. With the listing's in-hand speeds
+    the least-squares fit slid along the hypothenar/thenar stiffness ridge (their sum held) and
+    stopped at 1.4 times the planted score; on the constrained motion, in 60 evaluations, at 1.55 times."""
+    at_rest = dataclasses.replace(load_trial(36), racket_in_hand_handle_velocity_m_s=np.zeros(3),
+                                  racket_in_hand_angle_rates_rad_s=np.zeros(3))
+    prior_only = reconstruct(trial_targets(at_rest), method="priors")
+    return at_rest.with_motion(
+        JointAngleHistory(prior_only.time_s, prior_only.values, noise_sd=0.0, source="prior-only, RECONSTRUCTED"),
+        "trial 36, prior-only RECONSTRUCTED motion")
 
 
 @pytest.fixture(scope="module")
-def twin():
-    runs = grip.GripRuns.prepare(AT_REST_36)
+def twin(at_rest_36):
+    runs = grip.GripRuns.prepare(at_rest_36)
     base = {path: runs.setup.grip[path.removeprefix("grip.")] for path, *_ in grip.GRIP}
     planted = dict(base)
     planted["grip.torsion_stiffness_nm_rad"] *= 1.5
@@ -40,11 +43,11 @@ def twin():
     return runs, base, planted, measured, speed
 
 
-def test_the_planted_score_is_reached_and_the_torsion_recovered(twin):
+def test_the_planted_score_is_reached_and_the_torsion_recovered(twin, at_rest_36):
     runs, base, planted, measured, _ = twin
     start = grip.s_grip(runs.run([base])[0][0], measured, None, None)[:6].mean()
     at_planted = grip.s_grip(runs.run([planted])[0][0], measured, None, None)[:6].mean()
-    fit = grip.identify_grip(AT_REST_36, measured, max_evaluations=60)
+    fit = grip.identify_grip(at_rest_36, measured, max_evaluations=60)
     assert start > 5 * at_planted  # the start is a poor match, so the fit has work to do
     assert fit.result.score <= 1.2 * at_planted
     assert fit.result.parameters["grip.torsion_stiffness_nm_rad"] == pytest.approx(

@@ -1,6 +1,7 @@
 """Both backends on every model: the compiled integrator and the reference path (lambdify +
 scipy's solve_ivp, sharing nothing after derivation) agree on each rig and on the backhand's groups."""
 
+import functools
 from dataclasses import replace
 
 import numpy as np
@@ -41,24 +42,40 @@ def _free_racket(with_ball: bool) -> Problem:
     return Problem(m, m.vector_from(values), m.state(q=q, u=u), plan, 0.002)
 
 
-def _problems():
-    yield "plate", experiments.plate_problem(load_ball(), 25.0)
-    for hold in ("clamped", "handle"):
-        yield f"racket-{hold}", experiments.prepare_stringbed_impact("lm8-57", (0, 1), 28.0, 10.0,
-                                                                     hold=hold).problem
-    yield "frame-suspended", experiments.hammer_problem(load_racket("lm8-57"), "out_of_plane", duration_s=0.002)
-    yield "racket-free-ball", _free_racket(True)
-    yield "racket-free", _free_racket(False)
-    yield "arm-fixed-elbow", arm.fixed_elbow_problem(
-        {"activation.wrist_flexion.extension": 0.4, "activation.forearm_supination.pronation": 0.2},
-        u={"arm.wrist_flexion": 10.0, "arm.forearm_supination": -6.0, "arm.wrist_ulnar_deviation": 3.0})
+def _stringbed(hold: str) -> Problem:
+    return experiments.prepare_stringbed_impact("lm8-57", (0, 1), 28.0, 10.0, hold=hold).problem
+
+
+@functools.cache
+def _trial_36_setup():
     setup = sim.prepare(36, end_ms=1.0)
-    chain = sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s), setup.chain)
-    yield "backhand-racket", sim.racket_problem(setup, chain).problem
-    yield "backhand-wobbling-mass", sim.wobbling_problem(setup, chain, "forearm")
+    return setup, sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s), setup.chain)
 
 
-PROBLEMS = dict(_problems())
+def _backhand_racket() -> Problem:
+    setup, chain = _trial_36_setup()
+    return sim.racket_problem(setup, chain).problem
+
+
+def _backhand_wobbling_mass() -> Problem:
+    setup, chain = _trial_36_setup()
+    return sim.wobbling_problem(setup, chain, "forearm")
+
+
+# Each problem by its model, built when its test runs (collection builds nothing).
+PROBLEMS = {
+    "plate": lambda: experiments.plate_problem(load_ball(), 25.0),
+    "racket-clamped": lambda: _stringbed("clamped"),
+    "racket-handle": lambda: _stringbed("handle"),
+    "frame-suspended": lambda: experiments.hammer_problem(load_racket("lm8-57"), "out_of_plane", duration_s=0.002),
+    "racket-free-ball": lambda: _free_racket(True),
+    "racket-free": lambda: _free_racket(False),
+    "arm-fixed-elbow": lambda: arm.fixed_elbow_problem(
+        {"activation.wrist_flexion.extension": 0.4, "activation.forearm_supination.pronation": 0.2},
+        u={"arm.wrist_flexion": 10.0, "arm.forearm_supination": -6.0, "arm.wrist_ulnar_deviation": 3.0}),
+    "backhand-racket": _backhand_racket,
+    "backhand-wobbling-mass": _backhand_wobbling_mass,
+}
 
 
 def test_every_model_is_covered():
@@ -69,7 +86,8 @@ def test_every_model_is_covered():
 
 @pytest.mark.parametrize("key", sorted(PROBLEMS))
 def test_compiled_and_reference_backends_agree(key):
-    problem = _short(PROBLEMS[key], min(PROBLEMS[key].t_end, 0.001))
+    built = PROBLEMS[key]()
+    problem = _short(built, min(built.t_end, 0.001))
     fast, slow = solve(problem), solve(problem, "reference")
     assert fast.t_final == pytest.approx(slow.t_final, rel=1e-7)
     scale = np.abs(fast.final_state).max()
