@@ -84,7 +84,8 @@ _PROBE = textwrap.dedent('''
 ''')
 
 
-@pytest.mark.parametrize("compiler", ["llvm", "numba"])
+# numba compiles its integrator in each child (some 30 s for the two): the default, LLVM, stays in the fast set.
+@pytest.mark.parametrize("compiler", ["llvm", pytest.param("numba", marks=pytest.mark.slow)])
 def test_a_first_run_after_a_compile_gives_the_bits_of_every_later_run(tmp_path, compiler):
     """The regression of a sweep whose Dask worker and parent differed in the 13th digit: numba's
     compiled code depended on what the process had compiled or loaded before. The LLVM integrator's

@@ -91,6 +91,9 @@ def test_prior_only_reconstruction_keeps_the_elbow_nearly_straight(number):
     assert 10 < np.degrees(rec.impact_values[INDEX["elbow_flexion"]]) < 30
 
 
+# Slow: the bundled file rebuilt from scratch, some 30 s. The fast set keeps the constrained
+# reconstruction of trial 36 and its checks (tests/motion/test_constraints.py).
+@pytest.mark.slow
 def test_builder_reproduces_the_bundled_file(tmp_path):
     trial = load_trial(36, with_motion=False)
     rebuilt = read_csv(write_trial_motion(trial, tmp_path))

@@ -1,14 +1,23 @@
 """The ensemble of plausible reconstructions: every member meets the impact conditions and the
 statements of motion.constraints, the same seed gives the same members, and the ranges are the
-members' percentiles."""
+members' percentiles. The real members (constrained reconstructions, some 35 s each here) are the
+slow tests; the fast set checks the draws and the ranges on prior-only stand-in members."""
 
 import numpy as np
 import pytest
 
+from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, impact_point_offset, in_hand_velocity, racket_rotation
+from backhand.motion.reconstruct import (
+    GRIP_ORIENTATION_RAD,
+    impact_point_offset,
+    in_hand_velocity,
+    racket_rotation,
+    reconstruct,
+)
 from backhand.motion.rotations import matrix
+from backhand.motion.spline import JointAngleHistory
 from backhand.motion.trials import load_trial, trial_targets
 from backhand.simulation import ensemble
 
@@ -23,6 +32,20 @@ def members36(trial36):
     return ensemble.members(trial36, 2, seed=7)
 
 
+@pytest.fixture(scope="module")
+def stand_ins36(trial36):
+    """Members as members() draws them (seed 7), each reconstructed from the priors alone: not
+    plausible members, but what run_ensemble is given, at a second a member."""
+    built = []
+    for index in range(2):
+        drawn, priors = ensemble.draw_inputs(trial_targets(trial36), np.random.default_rng([7, index]))
+        rec = reconstruct(drawn, priors, method="priors")
+        motion = JointAngleHistory(rec.time_s, rec.values, noise_sd=0.0, source=f"stand-in member {index}")
+        built.append(ensemble.Member(index, drawn, priors, motion, 1, {}, {}))
+    return built
+
+
+@pytest.mark.slow
 def test_every_member_meets_the_impact_constraints(trial36, members36):
     nominal = trial_targets(trial36)
     velocity_sd = ensemble.UNCERTAINTY["racket_velocity_m_s"][0]
@@ -46,6 +69,7 @@ def test_every_member_meets_the_impact_constraints(trial36, members36):
         assert np.any(np.abs(drawn) > 1e-6)  # and they were actually perturbed
 
 
+@pytest.mark.slow
 def test_every_member_keeps_the_statements(trial36, members36):
     """Checked on the member's own motion, not on the solver's report: the racket almost in line
     with the forearm 7 ms after impact (6.3.4), the wrist extending before impact (2.2.7)."""
@@ -62,6 +86,7 @@ def test_every_member_keeps_the_statements(trial36, members36):
         assert max(m.constraint_excess.values()) <= slack
 
 
+@pytest.mark.slow
 def test_members_differ_and_the_same_seed_repeats(trial36, members36):
     """A member depends only on (seed, index): the first of a one-member ensemble is the first
     of a larger one, and another seed gives another member."""
@@ -72,6 +97,7 @@ def test_members_differ_and_the_same_seed_repeats(trial36, members36):
     assert not np.allclose(members36[0].motion.samples, other[0].motion.samples)
 
 
+@pytest.mark.slow
 def test_ranges_are_the_members_percentiles(trial36, members36):
     result = ensemble.run_ensemble(trial36, 2, seed=7)
     runs = result["ensemble"]["runs"]
@@ -85,7 +111,38 @@ def test_ranges_are_the_members_percentiles(trial36, members36):
 
 
 def test_ensemble_size_is_checked(trial36):
-    from backhand.errors import InputError
-
     with pytest.raises(InputError, match="ensemble"):
         ensemble.members(trial36, 0)
+
+
+def test_a_draw_stays_within_the_uncertainty_and_repeats_from_its_stream(trial36):
+    """The draws members() reconstructs (the fast counterpart of the member tests above)."""
+    nominal = trial_targets(trial36)
+    velocity_sd = ensemble.UNCERTAINTY["racket_velocity_m_s"][0]
+    face_sd = ensemble.UNCERTAINTY["face_angle_rad"][0]
+    first, priors = ensemble.draw_inputs(nominal, np.random.default_rng([7, 0]))
+    again, priors_again = ensemble.draw_inputs(nominal, np.random.default_rng([7, 0]))
+    second, _ = ensemble.draw_inputs(nominal, np.random.default_rng([7, 1]))
+    other, _ = ensemble.draw_inputs(nominal, np.random.default_rng([8, 0]))
+    assert again.racket_velocity_m_s == first.racket_velocity_m_s and priors_again == priors
+    assert second.racket_velocity_m_s != first.racket_velocity_m_s != other.racket_velocity_m_s
+    drawn = np.asarray(first.racket_velocity_m_s) - np.asarray(nominal.racket_velocity_m_s)
+    assert np.all(np.abs(drawn) <= ensemble.CLIP_SD * velocity_sd + 1e-12)
+    assert np.any(np.abs(drawn) > 1e-6)
+    for angle in ("face_tilt_rad", "face_yaw_rad"):
+        assert 0 < abs(getattr(first, angle) - getattr(nominal, angle)) <= ensemble.CLIP_SD * face_sd + 1e-12
+
+
+def test_ranges_are_the_percentiles_of_the_members_given(trial36, stand_ins36):
+    result = ensemble.run_ensemble(trial36, 2, seed=7, built=stand_ins36)
+    runs = result["ensemble"]["runs"]
+    for run, member in zip(runs, stand_ins36, strict=True):
+        assert run["racket_velocity_m_s"] == list(member.targets.racket_velocity_m_s)
+    for key, measure in ensemble.MEASURES.items():
+        values = [r[measure] for r in runs]
+        p5, median, p95 = result[key]
+        assert median == pytest.approx(np.median(values))
+        assert min(values) <= p5 <= median <= p95 <= max(values)
+        assert values[0] != values[1]  # the members' motions differ, so do their loads
+    with pytest.raises(InputError, match="2 members given"):
+        ensemble.run_ensemble(trial36, 3, seed=7, built=stand_ins36)

@@ -102,6 +102,7 @@ def _cli(*args, **kwargs):
                             stderr=subprocess.PIPE, text=True, **kwargs)
 
 
+@pytest.mark.slow  # three sweeps of 24 runs in fresh processes, one killed
 def test_resume_after_kill_finishes_with_the_identical_dataset(tmp_path):
     spec = _spec_file(tmp_path)
     whole = tmp_path / "whole.nc"
@@ -127,6 +128,9 @@ def test_resume_after_kill_finishes_with_the_identical_dataset(tmp_path):
     assert not journal.exists()
 
 
+# Slow: a Dask cluster and a local pool started for it (5-12 s); the fast set joins a cluster in
+# test_an_existing_dask_cluster_is_joined_by_its_address and runs the local pool through `session`.
+@pytest.mark.slow
 def test_dask_gives_the_same_dataset_as_the_local_pool(tmp_path):
     pytest.importorskip("distributed")
     spec = parse_spec({"sweep": {"trial": 36, "end_ms": 6, "baseline": False},
@@ -146,6 +150,7 @@ def test_an_existing_dask_cluster_is_joined_by_its_address(tmp_path):
     xr.testing.assert_identical(serial.dataset, joined.dataset)
 
 
+@pytest.mark.slow  # Dask gives up on the address after its connect timeout (10 s)
 def test_an_unreachable_scheduler_is_refused():
     pytest.importorskip("distributed")
     spec = parse_spec({"sweep": {"trial": 36, "end_ms": 4, "baseline": False}, "grid": {"impact_mm": [[0, 0]]}})
