@@ -124,16 +124,17 @@ def _exact(t, k, c):
 
 @pytest.mark.parametrize("c", [0.0, 4.0])
 def test_samples_follow_the_closed_form(c, run):
-    status, t, y, ts, ys, n, _, _ = run(c=c)
+    status, t, y, ts, ys, n, n_rhs, _, steps = run(c=c)
     assert status == integrator().STATUS_DONE and t == pytest.approx(1.0)
     assert np.max(np.abs(ys[:n, 0] - _exact(ts[:n], 400.0, c))) < 1e-8
+    assert 0 < steps and n_rhs >= 1 + 6 * steps  # six new evaluations an attempt (FSAL), some rejected
 
 
 def test_dense_output_error_falls_as_tolerance_tightens(run):
     # Samples off the step grid test the continuous extension as well as the steps.
     errors = []
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
-        _, _, _, ts, ys, n, _, _ = run(rtol=rtol, atol=rtol * 1e-2, sample_dt=1.7e-3)
+        _, _, _, ts, ys, n, *_ = run(rtol=rtol, atol=rtol * 1e-2, sample_dt=1.7e-3)
         errors.append(np.max(np.abs(ys[:n, 0] - _exact(ts[:n], 400.0, 0.0))))
     assert all(coarse > 5 * fine for coarse, fine in zip(errors, errors[1:], strict=False))
     assert errors[-1] < 1e-9
@@ -151,7 +152,7 @@ def test_ramped_input_drives_the_model(run):
     # q'' = -400 q - 40 q' + 400 x(t), critically damped, with x ramped from 0 to 1 over 0.2 s:
     # q leaves its start at 1 towards 0, then settles at the new equilibrium x = 1. Without the
     # input it would settle at 0.
-    *_, ts, ys, n, _, _ = run(k=400.0, c=40.0, force=400.0, ramp=Ramp(0.0, 0.2), t_end=2.0)
+    _, _, _, ts, ys, n, *_ = run(k=400.0, c=40.0, force=400.0, ramp=Ramp(0.0, 0.2), t_end=2.0)
     assert ys[:n, 0].min() < 0.9
     assert ys[n - 1, 0] == pytest.approx(1.0, abs=1e-4)
 

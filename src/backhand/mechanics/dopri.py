@@ -107,7 +107,8 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
               rtol, atol, h_initial, h_max, sample_dt, sample_origin, event_mask, max_steps):
     """Integrate from t0 to t_end, or until an enabled event fires.
 
-    Returns (status, t, y, sample_times, samples, n_samples, n_rhs_evaluations, event_index).
+    Returns (status, t, y, sample_times, samples, n_samples, n_rhs_evaluations, event_index,
+    n_steps), n_steps counting the accepted steps.
     The first sample is the initial state; the others lie on the grid sample_origin + k*sample_dt
     (so that a run resumed after an event keeps the same grid), from the dense output."""
     n = y0.shape[0]
@@ -141,6 +142,7 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
     n_samples = 1
     h = min(h_initial, t_end - t0)
     steps = 0
+    accepted = 0
     status = STATUS_DONE
     event_index = -1
     while t < t_end:
@@ -196,6 +198,7 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
             continue
 
         # Accepted: continuous extension coefficients (Hairer, Norsett & Wanner, dopri5).
+        accepted += 1
         for i in range(n):
             r2[i] = ynew[i] - y[i]
             r3[i] = h * k1[i] - r2[i]
@@ -249,7 +252,7 @@ def integrate(model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0,
         k1[:] = k7
         t = t_new
         h = min(h_max, h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** -0.2)))
-    return status, t, y, sample_times, samples, n_samples, n_rhs, event_index
+    return status, t, y, sample_times, samples, n_samples, n_rhs, event_index, accepted
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

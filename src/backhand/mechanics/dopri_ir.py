@@ -302,6 +302,7 @@ def _build_integrate(fs: _Functions) -> None:
     n_samples = g.var(g.int(1))
     h = g.var(g.minimum(h_initial, b.fsub(t_end, t0)))
     steps = g.var(g.int(0))
+    accepted = g.var(g.int(0))
     status = g.var(g.int(dopri.STATUS_DONE))
     event_index = g.var(g.int(-1))
 
@@ -382,6 +383,7 @@ def _build_integrate(fs: _Functions) -> None:
         b.position_at_end(b.append_basic_block("unreachable"))
 
     # -- accepted: the continuous extension's coefficients --
+    b.store(b.add(b.load(accepted), g.int(1)), accepted)
     with g.loop(n) as i:
         step = b.fsub(g.load(ynew, i), g.load(y, i))
         g.store(step, r2, i)
@@ -462,6 +464,7 @@ def _build_integrate(fs: _Functions) -> None:
     g.store(b.load(n_samples), counts, 0)
     g.store(b.load(n_rhs), counts, 1)
     g.store(b.load(event_index), counts, 2)
+    g.store(b.load(accepted), counts, 3)
     g.store(b.load(t), g.pointer(t_out_at), 0)
     b.ret(b.load(status))
 
@@ -590,15 +593,15 @@ class Integrator:
         samples = np.empty((n_samples_max, n))
         m = n // 2
         work = np.zeros(16 * n + m * m + m + max(kind.shape[0], 1) + 3 * max(n_events, 1))
-        counts = np.zeros(3, dtype=np.int64)
+        counts = np.zeros(4, dtype=np.int64)
         t_out = np.zeros(1)
         status = self._entry["integrate"](
             kernel[0], kernel[1], n, y.ctypes.data, float(t0), float(t_end), p.ctypes.data,
             *packed, float(rtol), float(atol), float(h_initial), float(h_max), float(sample_dt),
             float(sample_origin), mask.ctypes.data, n_events, int(max_steps), sample_times.ctypes.data,
             samples.ctypes.data, n_samples_max, work.ctypes.data, counts.ctypes.data, t_out.ctypes.data)
-        n_samples, n_rhs, event_index = (int(c) for c in counts)
-        return status, float(t_out[0]), y, sample_times, samples, n_samples, n_rhs, event_index
+        n_samples, n_rhs, event_index, n_steps = (int(c) for c in counts)
+        return status, float(t_out[0]), y, sample_times, samples, n_samples, n_rhs, event_index, n_steps
 
     def evaluate_outputs(self, model, times, states, p, input_kind, input_index, ramps, table_t0, table_dt, table,
                          n_outputs):

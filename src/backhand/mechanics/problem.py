@@ -130,6 +130,7 @@ class PhaseResult:
     event: str | None
     parameters: np.ndarray
     n_rhs: int
+    n_steps: int | None = None  # accepted steps (the compiled backends count them; None for the reference)
 
 
 @dataclass(frozen=True)
@@ -156,6 +157,11 @@ class Solution:
     @property
     def n_rhs(self) -> int:
         return sum(p.n_rhs for p in self.phases)
+
+    @property
+    def n_steps(self) -> int | None:
+        steps = [p.n_steps for p in self.phases]
+        return None if None in steps else sum(steps)
 
     def event_time(self, name: str) -> float | None:
         """When the event ended a phase, or None if it never did."""
@@ -203,7 +209,7 @@ def solve(problem: Problem, backend: str = "compiled") -> Solution:
             p = p.copy()
             for name, value in phase.set_parameters.items():
                 p[problem.index(name)] = float(value)
-        ts, ys, t_stop, y_stop, event, n_rhs = integrate(problem, p, y, t, phase, origin)
+        ts, ys, t_stop, y_stop, event, n_rhs, n_steps = integrate(problem, p, y, t, phase, origin)
         if k > 0:  # the phase starts on the previous phase's last state
             ts, ys = ts[1:], ys[1:]
         times.append(ts)
@@ -215,7 +221,7 @@ def solve(problem: Problem, backend: str = "compiled") -> Solution:
             states.append(y_stop[None, :])
             grid.append(np.zeros(1, dtype=bool))
             owner.append(np.full(1, k))
-        results.append(PhaseResult(phase.name, t, t_stop, event, p, n_rhs))
+        results.append(PhaseResult(phase.name, t, t_stop, event, p, n_rhs, n_steps))
         if phase.must_end_by_event and event != phase.until:
             raise SolveError(f"{phase.name}: the event {phase.until!r} did not happen before the end",
                              t_stop, "lengthen the window or check the initial conditions")
@@ -233,13 +239,14 @@ def _compiled_phase(problem: Problem, p, y, t0, phase: Phase, origin):
     s = problem.settings
     model = problem.model
     mask = np.array([name == phase.until for name in model.events], dtype=np.bool_)
-    status, t, y_end, ts, ys, n_samples, n_rhs, ev = model.integrate(
+    status, t, y_end, ts, ys, n_samples, n_rhs, ev, n_steps = model.integrate(
         y, float(t0), float(problem.t_end), p, problem.packed_inputs, float(s.rtol), float(s.atol),
         float(s.h_initial), float(s.h_max), float(s.sample_dt), float(origin), mask, int(s.max_steps))
     if status < 0:
         raise SolveError(f"{model.key}: {_STATUS.get(status, f'integration failed ({status})')}", float(t),
                          "check the parameters for extreme values, or loosen --rtol/--atol")
-    return ts[:n_samples], ys[:n_samples], float(t), y_end, (model.events[ev] if ev >= 0 else None), int(n_rhs)
+    return (ts[:n_samples], ys[:n_samples], float(t), y_end, (model.events[ev] if ev >= 0 else None), int(n_rhs),
+            int(n_steps))
 
 
 def _reference_phase(problem: Problem, p, y, t0, phase: Phase, origin):
@@ -260,7 +267,7 @@ def _reference_phase(problem: Problem, p, y, t0, phase: Phase, origin):
     ts = np.concatenate([[t0], run.t])
     ys = np.vstack([y[None, :], run.y.T])
     n_rhs = int(run.nfev)
-    return ts, ys, t_stop, np.asarray(y_stop, float), (phase.until if fired else None), n_rhs
+    return ts, ys, t_stop, np.asarray(y_stop, float), (phase.until if fired else None), n_rhs, None
 
 
 def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float] | Problem], backend: str = "compiled",

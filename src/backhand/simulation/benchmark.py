@@ -22,6 +22,7 @@ from backhand.mechanics import kernels
 from backhand.mechanics.problem import solve
 from backhand.simulation import experiments
 from backhand.simulation import trial as sim
+from backhand.simulation.arm import prepare_distal
 
 TRIAL = 36
 
@@ -93,9 +94,32 @@ def rhs_timing(setup: sim.Setup, calls: int = 20000) -> dict:
     integrator.repeat_rhs(model.functions, calls, 0.0, y, p, x)
     per_call = (time.perf_counter() - started) / calls
     solution = solve(problem)
-    return {"rhs_us": per_call * 1e6, "rhs_evaluations": solution.n_rhs, "rhs_model": model.key,
+    return {"rhs_us": per_call * 1e6, "rhs_evaluations": solution.n_rhs, "steps": solution.n_steps,
+            "rhs_model": model.key,
             "rhs_state_size": int(y.size), "compiler": kernels.compiler(),
             "formulation": setup.options["options.formulation"]}
+
+
+def integration_counts(setup: sim.Setup) -> dict[str, dict[str, int]]:
+    """Right-hand sides and accepted steps of each integration a run of ``setup`` makes: the racket
+    group (or, torque-driven, the distal arm with it) with and without the ball, and the wobbling
+    masses integrated on their own."""
+    chain = sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s), setup.chain)
+    if setup.parameters["options.arm"] == "torque-driven":
+        def group(s):
+            return prepare_distal(s, chain).problem
+        tissue = ("upper_arm",)  # the forearm's is integrated with the distal arm
+    else:
+        def group(s):
+            return sim.racket_problem(s, chain).problem
+        tissue = ("upper_arm", "forearm")
+    runs = {"with_ball": group(setup), "without_ball": group(sim.without_ball(setup))}
+    runs |= {f"{segment}_tissue": sim.wobbling_problem(setup, chain, segment) for segment in tissue}
+    counts = {}
+    for name, problem in runs.items():
+        solution = solve(problem)
+        counts[name] = {"rhs_evaluations": solution.n_rhs, "steps": solution.n_steps}
+    return counts
 
 
 def cold_start(command: list[str]) -> float:
@@ -169,6 +193,8 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
         "peak_change_10x_tighter_percent": accuracy,
     }
     out.update(rhs_timing(setup))
+    out["integrations"] = integration_counts(setup)
+    out["integrations_torque_driven"] = integration_counts(torque_driven)
     out["cold_start_s"] = cold_start([sys.executable, "-m", "backhand.cli", "simulate", "--trial", str(TRIAL)]) \
         if cold else None
     return out

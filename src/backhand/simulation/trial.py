@@ -67,7 +67,7 @@ __all__ = ["BackhandResult", "ChainParameters", "HANDLE_COORDINATES", "INITIAL_F
            "global_ball_velocity", "chain_state_from_motion", "handle_from_hand_point", "humeral_flexion_torque",
            "in_sign_convention", "prepare", "racket_initial_pose", "racket_problem", "simulate", "simulate_trial",
            "grid_rows", "solve_initial_grip_forces", "subject_body", "time_average", "time_grid", "trial_parameters",
-           "wobbling_problem"]
+           "wobbling_problem", "without_ball"]
 
 
 @dataclass
@@ -82,7 +82,7 @@ class BackhandResult:
     racket_kinematics: pd.DataFrame | None = None  # the racket relative to the hand, 4.5.2's format
 
 
-def _no_ball(setup: Setup) -> Setup:
+def without_ball(setup: Setup) -> Setup:
     """The same run without the ball: the swing's own loads, the baseline of the impact's."""
     return replace(setup, parameters=setup.parameters.with_overrides({"options.ball": False}))
 
@@ -134,7 +134,7 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
         fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
         timings["wobbling_s"] = time.perf_counter() - started
         if baseline:
-            no_ball_out = run_group(_no_ball(setup), chain_fine)
+            no_ball_out = run_group(without_ball(setup), chain_fine)
             timings["no_ball_racket_s"] = time.perf_counter() - started
             no_ball_chain, no_ball_fore = chain, fore
             if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
