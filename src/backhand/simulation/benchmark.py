@@ -52,7 +52,8 @@ def experiment_timings(repeats: int = 5) -> dict[str, float]:
 def component_timings(repeats: int = 5, batch_size: int = 64) -> dict:
     """The clamped LM 8 (57 lbs), centre, 30 m/s: one impact through the public API, the same
     impact solved again from its prepared problem, the reference path, and a batch of impacts
-    with different stringbed values against as many single calls."""
+    with different stringbed values against as many single calls (medians of ``repeats`` of each,
+    in turn)."""
     single = _median_wall(lambda: experiments.stringbed_impact("lm8-57", (0, 0), 30.0), repeats)
     impact = experiments.prepare_stringbed_impact("lm8-57", (0, 0), 30.0)
     resolve = _median_wall(lambda: solve(impact.problem), repeats)
@@ -63,13 +64,16 @@ def component_timings(repeats: int = 5, batch_size: int = 64) -> dict:
     tensions = np.linspace(600.0, 900.0, batch_size)
     overrides = [{"stringbed.initial_tension_n": float(t)} for t in tensions]
     experiments.stringbed_impact_batch(impact, overrides[:2])  # threads warm
-    started = time.perf_counter()
-    batch = experiments.stringbed_impact_batch(impact, overrides)
-    batch_wall = time.perf_counter() - started
-    started = time.perf_counter()
-    singles = [impact.with_racket(o) for o in overrides]
-    singles = [s.summarise(solve(s.problem)) for s in singles]
-    singles_wall = time.perf_counter() - started
+    batch_walls, single_walls = [], []
+    for _ in range(repeats):  # in turn: a batch lasts a tenth of a second, as long as the host's slow spells
+        started = time.perf_counter()
+        batch = experiments.stringbed_impact_batch(impact, overrides)
+        batch_walls.append(time.perf_counter() - started)
+        started = time.perf_counter()
+        singles = [impact.with_racket(o) for o in overrides]
+        singles = [s.summarise(solve(s.problem)) for s in singles]
+        single_walls.append(time.perf_counter() - started)
+    batch_wall, singles_wall = statistics.median(batch_walls), statistics.median(single_walls)
     agree = all(abs(a["cor"] - b["cor"]) < 1e-12 for a, b in zip(batch, singles, strict=True))
     return {"component_impact_wall_s": single, "component_resolve_wall_s": resolve,
             "component_reference_wall_s": reference_wall, "component_speedup": reference_wall / resolve,
