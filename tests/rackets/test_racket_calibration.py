@@ -7,27 +7,27 @@ import dataclasses
 import numpy as np
 import pytest
 
-from backhand.identification import racket_calibration, racket_modes, racket_twu
-from backhand.identification.racket_files import convert
+from backhand.rackets import calibration, modes, twu
+from backhand.rackets.files import convert
 
 
 @pytest.fixture(scope="module")
 def fitted():
-    return racket_calibration.fit()
+    return calibration.fit()
 
 
 def test_the_set_is_bundled_and_its_data_errors_are_named():
-    measured = racket_twu.twu_rackets()
-    assert racket_twu.TWU_CSV.is_file() and racket_twu.TWU_CSV.with_name("twu-specs.source.txt").is_file()
+    measured = twu.twu_rackets()
+    assert twu.TWU_CSV.is_file() and twu.TWU_CSV.with_name("twu-specs.source.txt").is_file()
     assert {e["code"] for e in measured.errors} == {"DS81", "PHNX5"}  # a head of 11 in2, a 23 in racket
     assert len(measured.table) == 1103 and list(measured.table["code"]) == sorted(measured.table["code"])
 
 
 def test_the_split_is_a_fixed_rule():
-    racket_twu.twu_rackets.cache_clear()
-    first = racket_twu.twu_rackets()
-    racket_twu.twu_rackets.cache_clear()
-    again = racket_twu.twu_rackets()
+    twu.twu_rackets.cache_clear()
+    first = twu.twu_rackets()
+    twu.twu_rackets.cache_clear()
+    again = twu.twu_rackets()
     assert list(first.held_out["code"]) == list(again.held_out["code"])
     assert list(first.held_out["code"]) == list(first.table["code"])[4::5]
     assert not set(first.held_out["code"]) & set(first.calibration["code"])
@@ -36,9 +36,9 @@ def test_the_split_is_a_fixed_rule():
 
 def test_the_fit_repeats_to_the_bit_and_is_the_shipped_one(fitted):
     rules, facts = fitted
-    again, _ = racket_calibration.fit()
+    again, _ = calibration.fit()
     assert dataclasses.astuple(again) == dataclasses.astuple(rules)
-    shipped = racket_calibration.twu_rules()
+    shipped = calibration.twu_rules()
     assert shipped.ra_constant == pytest.approx(rules.ra_constant, rel=1e-12)
     assert shipped.ra_exponent == pytest.approx(rules.ra_exponent, rel=1e-12)
     assert shipped.hoop_factor == pytest.approx(rules.hoop_factor, rel=1e-12)
@@ -49,33 +49,33 @@ def test_the_fit_repeats_to_the_bit_and_is_the_shipped_one(fitted):
 
 
 def test_held_out_errors_meet_the_aims():
-    check = racket_calibration.held_out_check()
+    check = calibration.held_out_check()
     assert check["compared"] == check["held_out"] == 220
     assert check["frequency"]["model"]["mean_percent"] <= 4.0
     assert check["twistweight"]["model"]["mean_percent"] <= 6.0
     # Unbiased on rackets it never saw (the thesis's rule ran 13 % high in frequency, 12 % low in twistweight).
     assert abs(check["frequency"]["model"]["bias_percent"]) < 1.5
     assert abs(check["twistweight"]["model"]["bias_percent"]) < 1.5
-    thesis = racket_calibration.held_out_check(racket_calibration.THESIS_RULES)
+    thesis = calibration.held_out_check(calibration.THESIS_RULES)
     assert thesis["frequency"]["model"]["bias_percent"] > 8
 
 
 @pytest.mark.parametrize("rules", ["twu", "thesis"])
 def test_the_builder_gives_back_the_twu_specs_it_is_given(rules):
-    table = racket_twu.twu_rackets().table
+    table = twu.twu_rackets().table
     for _, row in table.iloc[::97].iterrows():
-        converted = convert(racket_twu.spec_fields(row), allow_non_itf=True, rules=rules)
-        props = racket_modes.mass_properties(converted.preset)
+        converted = convert(twu.spec_fields(row), allow_non_itf=True, rules=rules)
+        props = modes.mass_properties(converted.preset)
         assert props["mass_kg"] * 1e3 == pytest.approx(row["weight_g"], rel=1e-6)
         assert props["balance_m"] * 100 == pytest.approx(row["balance_cm"], rel=1e-6)
         assert props["swingweight_kgm2"] * 1e4 == pytest.approx(row["swingweight"], rel=1e-6)
         assert props["twistweight_kgm2"] * 1e4 == pytest.approx(row["twistweight"], rel=1e-6)
-        assert racket_modes.out_of_plane_hz(converted.preset) == pytest.approx(row["vibration_hz"], rel=1e-4)
+        assert modes.out_of_plane_hz(converted.preset) == pytest.approx(row["vibration_hz"], rel=1e-4)
         assert all(abs(c["relative_error"]) < 1e-4 for name, c in converted.built.checks.items() if name != "ra")
 
 
 def test_the_twu_ra_rule_reads_back_its_ra():
-    rules = racket_calibration.twu_rules()
+    rules = calibration.twu_rules()
     for ra in (43.0, 65.0, 76.0):
         assert rules.ra_of(rules.stiffness(ra, 0.34), 0.34) == pytest.approx(ra, rel=1e-12)
     assert np.isclose(rules.stiffness(65.0, 1.0), rules.ra_constant)

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 from backhand.errors import InputError
-from backhand.identification import racket_modes
-from backhand.identification.racket_build import build
-from backhand.identification.racket_files import convert, convert_table, preset_text, read_spec_table
-from backhand.identification.racket_rules import named_rules
-from backhand.identification.racket_specs import read_specs
 from backhand.parameters.racket import RACKET_SCHEMA, load_racket
+from backhand.rackets import modes
+from backhand.rackets.build import build
+from backhand.rackets.files import convert, convert_table, preset_text, read_spec_table
+from backhand.rackets.rules import named_rules
+from backhand.rackets.specs import read_specs
 from backhand.simulation.experiments import two_body_modes
 
 CONTRACT = dict(mass_g=318, strung=True, balance_cm=32.5, swingweight=325, ra=63, length_in=27, head_in2=98,
@@ -52,11 +52,11 @@ def test_round_trip_through_the_written_file(label, tmp_path):
     path = tmp_path / "racket.toml"
     path.write_text(preset_text(converted), encoding="utf-8")
     racket = load_racket(str(path))  # the file as every command reads it
-    props = racket_modes.mass_properties(racket)
+    props = modes.mass_properties(racket)
     sheet = converted.sheet
     strings = 9 * racket["stringbed.node_mass_kg"]
     if not sheet.strung:  # the sheet is the bare frame's: compare the model less its strings
-        _, _, nodes = racket_modes.parts(racket)
+        _, _, nodes = modes.parts(racket)
         mass = props["mass_kg"] - strings
         assert mass == pytest.approx(sheet.mass_kg, rel=5e-3)
         balance = (props["mass_kg"] * props["balance_m"] - racket["stringbed.node_mass_kg"] * nodes.along.sum()) / mass
@@ -72,7 +72,7 @@ def test_round_trip_through_the_written_file(label, tmp_path):
     if sheet.twistweight_kgm2 is not None:
         assert twist == pytest.approx(sheet.twistweight_kgm2, rel=5e-3)
     if sheet.frequency_hz is not None:
-        assert racket_modes.out_of_plane_hz(racket) == pytest.approx(sheet.frequency_hz, rel=1e-2)
+        assert modes.out_of_plane_hz(racket) == pytest.approx(sheet.frequency_hz, rel=1e-2)
     else:  # the RA rule, read back from the file's stiffness
         lever = racket["frame.length_m"] - racket["frame.pin_from_butt_m"]
         stiffness = racket["frame.out_of_plane_stiffness_nm_rad"]
@@ -87,7 +87,7 @@ def test_a_wrong_rule_would_fail_the_round_trip():
     racket = convert(CONTRACT).preset
     moved = racket.with_values({"frame.head_com_from_pin_m": racket["frame.head_com_from_pin_m"] + 0.01},
                                RACKET_SCHEMA)
-    got = racket_modes.mass_properties(moved)["balance_m"]
+    got = modes.mass_properties(moved)["balance_m"]
     assert abs(got / 0.325 - 1) > 5e-3
 
 
@@ -112,10 +112,10 @@ def test_linearised_frequency_against_the_two_body_closed_form():
     racket = load_racket("lm8-57")
     light = racket.with_values({"stringbed.node_mass_kg": 1e-7}, RACKET_SCHEMA)
     closed = two_body_modes(racket)
-    assert racket_modes.out_of_plane_hz(light) == pytest.approx(closed["out_of_plane_hz"], rel=1e-3)
-    assert racket_modes.in_plane_hz(light) == pytest.approx(closed["in_plane_hz"], rel=1e-3)
+    assert modes.out_of_plane_hz(light) == pytest.approx(closed["out_of_plane_hz"], rel=1e-3)
+    assert modes.in_plane_hz(light) == pytest.approx(closed["in_plane_hz"], rel=1e-3)
     stiff = racket.with_values({"stringbed.initial_tension_n": 9000.0}, RACKET_SCHEMA)
-    _, _, nodes = racket_modes.parts(racket)
+    _, _, nodes = modes.parts(racket)
     m = racket["stringbed.node_mass_kg"]
     pin = racket["frame.pin_from_butt_m"]
     head_mass = racket["frame.head_mass_kg"] + 9 * m
@@ -126,15 +126,15 @@ def test_linearised_frequency_against_the_two_body_closed_form():
                     + m * np.sum((nodes.along - head_centre) ** 2))
     lumped = racket.with_values({"frame.head_mass_kg": head_mass, "frame.head_com_from_pin_m": head_centre - pin,
                                  "frame.head_inertia_transverse_kgm2": head_inertia}, RACKET_SCHEMA)
-    assert racket_modes.out_of_plane_hz(stiff) == pytest.approx(two_body_modes(lumped)["out_of_plane_hz"], rel=2e-3)
+    assert modes.out_of_plane_hz(stiff) == pytest.approx(two_body_modes(lumped)["out_of_plane_hz"], rel=2e-3)
     # The strings' mass matters: with it the mode is measurably lower than without.
-    assert racket_modes.out_of_plane_hz(racket) < 0.998 * racket_modes.out_of_plane_hz(light)
+    assert modes.out_of_plane_hz(racket) < 0.998 * modes.out_of_plane_hz(light)
 
 
 def test_frequency_is_met_by_the_stiffness_search():
     for target in (120.0, 150.0, 190.0):
         converted = convert({**SHEETS["twist and frequency"], "frequency_hz": target})
-        assert racket_modes.out_of_plane_hz(converted.preset) == pytest.approx(target, rel=1e-4)
+        assert modes.out_of_plane_hz(converted.preset) == pytest.approx(target, rel=1e-4)
 
 
 @pytest.mark.parametrize("name", list(TABLE_5_1))
@@ -160,7 +160,7 @@ def test_thesis_rackets_rebuilt_from_table_5_1(name):
     assert built["frame.in_plane_stiffness_nm_rad"] == pytest.approx(lab["frame.in_plane_stiffness_nm_rad"], rel=0.08)
     assert built["stringbed.initial_tension_n"] == pytest.approx(lab["stringbed.initial_tension_n"], rel=0.15)
     # Lighter part inertias than the laboratory's put the rebuilt mode higher, within 30 %.
-    ratio = racket_modes.out_of_plane_hz(built) / racket_modes.out_of_plane_hz(lab)
+    ratio = modes.out_of_plane_hz(built) / modes.out_of_plane_hz(lab)
     assert 1.0 < ratio < 1.3
 
 

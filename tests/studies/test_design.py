@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from backhand.errors import InputError
-from backhand.identification.racket_files import convert, read_spec_file
-from backhand.identification.racket_specs import read_specs
-from backhand.identification.racket_twu import spec_fields, twu_rackets
+from backhand.rackets.files import convert, read_spec_file
+from backhand.rackets.specs import read_specs
+from backhand.rackets.twu import spec_fields, twu_rackets
 from backhand.studies.design import results, run_design
 from backhand.studies.design.evaluate import Evaluator, Task
 from backhand.studies.design.search import Journal, Search

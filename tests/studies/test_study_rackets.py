@@ -5,7 +5,7 @@ import json
 import pytest
 
 from backhand.errors import InputError
-from backhand.identification.racket_files import convert, preset_text
+from backhand.rackets.files import convert, preset_text
 from backhand.simulation.trial import simulate_trial
 from backhand.studies import rackets
 

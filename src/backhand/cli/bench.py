@@ -37,10 +37,10 @@ def _part_timings(repeats: int) -> dict:
 
     import numpy as np
 
-    from backhand.identification.racket_build import build
-    from backhand.identification.racket_specs import read_specs
     from backhand.motion.chain import chain_state
     from backhand.motion.loads import joint_loads
+    from backhand.rackets.build import build
+    from backhand.rackets.specs import read_specs
 
     sheet = read_specs(dict(mass_g=318, strung=True, balance_cm=32.5, swingweight=325, ra=63, length_in=27,
                             head_in2=98, pattern="16x19", tension_lbs=55))

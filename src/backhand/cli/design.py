@@ -130,7 +130,7 @@ def _write(report: dict, folder) -> None:
     import pandas as pd
 
     from backhand.cli.destinations import Staged
-    from backhand.identification.racket_files import convert, preset_text
+    from backhand.rackets.files import convert, preset_text
     from backhand.report.design_plots import pareto_figure
     from backhand.studies.design.search import Journal
 

@@ -79,7 +79,7 @@ def _given(args) -> dict:
 
 def _from_specs(args) -> int:
     from backhand.cli.destinations import Staged, check_file
-    from backhand.identification import racket_files
+    from backhand.rackets import files
 
     if args.csv is not None:
         if args.from_file or _given(args) or args.out:
@@ -92,7 +92,7 @@ def _from_specs(args) -> int:
         raise InputError("--out-dir" if args.out_dir is not None else "--skip-bad-rows", "only goes with --csv",
                          "give --out FILE.toml for one racket")
     target = check_file("--out", args.out, ("toml",))
-    fields = racket_files.read_spec_file(args.from_file) if args.from_file else {}
+    fields = files.read_spec_file(args.from_file) if args.from_file else {}
     if "strung" in fields and "unstrung" in fields:
         raise InputError("--from", "gives both strung and unstrung", "keep one")
     given = _given(args)
@@ -101,7 +101,7 @@ def _from_specs(args) -> int:
     fields.update(given)
     default = target.stem if target is not None else "racket"
     try:
-        converted = racket_files.convert(fields, allow_non_itf=args.allow_non_itf, default_name=default,
+        converted = files.convert(fields, allow_non_itf=args.allow_non_itf, default_name=default,
                                          rules=args.rules)
     except InputError as exc:  # a value typed as an option is named as the option
         option = _OPTION_OF.get(exc.field)
@@ -110,7 +110,7 @@ def _from_specs(args) -> int:
         raise InputError(option, exc.problem, exc.fix) from None
     if target is not None:
         with Staged() as staged:
-            staged.path(target).write_text(racket_files.preset_text(converted), encoding="utf-8")
+            staged.path(target).write_text(files.preset_text(converted), encoding="utf-8")
     result = converted.as_json(str(target) if target is not None else None)
     rows = [{"check": name, "target": c["target"], "model": c["model"], "relative_error": c["relative_error"]}
             for name, c in result["checks"].items()]
@@ -126,18 +126,18 @@ def _table(args) -> int:
     import pandas as pd
 
     from backhand.cli.destinations import Staged, check_folder
-    from backhand.identification import racket_files
+    from backhand.rackets import files
 
     folder = check_folder("--out-dir", args.out_dir)
-    rows = racket_files.read_spec_table(args.csv)
-    done, refused, seconds = racket_files.convert_table(rows, allow_non_itf=args.allow_non_itf,
+    rows = files.read_spec_table(args.csv)
+    done, refused, seconds = files.convert_table(rows, allow_non_itf=args.allow_non_itf,
                                                         skip_bad_rows=args.skip_bad_rows, rules=args.rules)
     summary = []
     with Staged() as staged:
         for converted in done:
-            path = folder / f"{racket_files.slug(converted.sheet.name)}.toml"
-            staged.path(path).write_text(racket_files.preset_text(converted), encoding="utf-8")
-            summary.append(racket_files.summary_row(converted, str(path)))
+            path = folder / f"{files.slug(converted.sheet.name)}.toml"
+            staged.path(path).write_text(files.preset_text(converted), encoding="utf-8")
+            summary.append(files.summary_row(converted, str(path)))
         if summary:
             pd.DataFrame(summary).to_csv(staged.path(folder / "summary.csv"), index=False)
     result = {"rows": summary, "refused": refused, "count": len(done), "seconds": seconds,
@@ -151,15 +151,15 @@ def _table(args) -> int:
 
 def _calibrate(args) -> int:
     from backhand.cli.destinations import Staged, check_file
-    from backhand.identification import racket_calibration
+    from backhand.rackets import calibration
 
     out = check_file("--out", args.out, ("toml",))
     table = check_file("--csv", args.csv, ("csv",))
-    rules, facts = racket_calibration.fit()
-    check = racket_calibration.held_out_check(rules)
+    rules, facts = calibration.fit()
+    check = calibration.held_out_check(rules)
     with Staged() as staged:
         if out is not None:
-            staged.path(out).write_text(racket_calibration.calibration_text(rules, facts), encoding="utf-8")
+            staged.path(out).write_text(calibration.calibration_text(rules, facts), encoding="utf-8")
         if table is not None:
             import pandas as pd
 

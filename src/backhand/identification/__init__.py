@@ -1,4 +1,3 @@
 """Parameters from measurements (``backhand identify``: ball, frame, stringbed, grip, friction, with
-the optimisers of :mod:`.optimise`) and rackets from spec sheets (:mod:`.racket_build`, calibrated
-on TWU's measured rackets by :mod:`.racket_calibration`); docs/identification.md and
-docs/racket-design.md. Nothing is imported here."""
+the optimisers of :mod:`.optimise`); docs/identification.md. Rackets built from spec sheets (an
+estimate, not a fit to experiments) are :mod:`backhand.rackets`. Nothing is imported here."""

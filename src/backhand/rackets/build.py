@@ -12,7 +12,7 @@ The steps (docs/rackets.md gives the reasoning and the sources of every constant
 3. the pin at the fundamental mode's antinode (Table 5.3: 0.509 and 0.504 of the length), and the
    shapes cut there into handle part E and head part F: masses, centres and moments follow in
    closed form;
-4. the pin's torsional stiffness from the RA by the rules (racket_rules: k = C (RA / 65)^p d^2, d
+4. the pin's torsional stiffness from the RA by the rules (rules.py: k = C (RA / 65)^p d^2, d
    the pin to tip) or, when the frequency is given, so that the model's linearised free-free mode has it;
    the in-plane stiffness and both dampings by the thesis's ratios;
 5. the stringbed: the listing's layout scaled with the head size, ST0 from the tension after the
@@ -33,9 +33,9 @@ import numpy as np
 
 from backhand.components.stringbed import BASE_STIFFNESS, FRAME_FACTOR, GEOMETRY
 from backhand.errors import InputError
-from backhand.identification import racket_modes
-from backhand.identification.racket_rules import Rules, named_rules
-from backhand.identification.racket_specs import FRAME_WALL_M, INCH_M, LBF_N, SpecSheet
+from backhand.rackets import modes
+from backhand.rackets.rules import Rules, named_rules
+from backhand.rackets.specs import FRAME_WALL_M, INCH_M, LBF_N, SpecSheet
 
 # Step 1: strings.
 STRING_DENSITY_KG_M3 = 1150.0  # nylon / synthetic gut; polyester about 1400 (+-15 %)
@@ -51,7 +51,7 @@ SHAFT_HALF_WIDTH_M = 0.012
 # Step 3: Table 5.3 out-of-plane antinodes over the lengths of 5.2.3.
 PIN_FRACTION = (0.349 / 0.686 + 0.350 / 0.695) / 2
 HANDLE_POINT_M = 0.05  # Appendix 1 listing, L13
-# Step 4: the RA rule (racket_rules: the thesis's C_RA, or the TWU calibration).
+# Step 4: the RA rule (rules.py: the thesis's C_RA, or the TWU calibration).
 IN_PLANE_RATIO = (1650 / 910 + 1800 / 1075) / 2  # Tables 5.8 / 5.7
 OUT_DAMPING_S = (0.03 / 910 + 0.04 / 1075) / 2  # damping / stiffness, Table 5.7
 IN_DAMPING_S = (0.09 / 1650 + 0.10 / 1800) / 2  # Table 5.8
@@ -134,7 +134,7 @@ def _frame_masses(sheet: SpecSheet, mass: float, first: float, second_axis: floa
     refused when no such masses exist."""
     from scipy import optimize
 
-    axis = racket_modes.SWINGWEIGHT_AXIS_M
+    axis = modes.SWINGWEIGHT_AXIS_M
     whole = _shapes(sheet, -1.0, sheet.length_m + 1.0)
     a = np.array([[1.0] * len(whole), [s.mean for s in whole], [s.variance + (s.mean - axis) ** 2 for s in whole]])
     target = np.array([mass, first, second_axis])
@@ -207,10 +207,10 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     pin = PIN_FRACTION * length
     nodes_place = {"stringbed.node_mass_kg": node_mass, "frame.pin_from_butt_m": pin,
                    **{f"stringbed.geometry.{n}": v for n, v in geometry.items()}}
-    _, _, nodes = racket_modes.parts(BuildLookup(nodes_place, frame_zero=True))
+    _, _, nodes = modes.parts(BuildLookup(nodes_place, frame_zero=True))
     node_total = 9 * node_mass
     node_first = node_mass * float(nodes.along.sum())
-    node_second = node_mass * float(np.sum((nodes.along - racket_modes.SWINGWEIGHT_AXIS_M) ** 2))
+    node_second = node_mass * float(np.sum((nodes.along - modes.SWINGWEIGHT_AXIS_M) ** 2))
     node_twist = node_mass * float(np.sum(nodes.lateral**2))
     mass, first = sheet.mass_kg, sheet.mass_kg * sheet.balance_m
     swing, twist = sheet.swingweight_kgm2, sheet.twistweight_kgm2
@@ -296,7 +296,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
     lever = length - pin
     if sheet.frequency_hz is not None:
         look = BuildLookup({**values, "frame.out_of_plane_stiffness_nm_rad": 1000.0})
-        k_out = racket_modes.stiffness_for_frequency(look, sheet.frequency_hz)
+        k_out = modes.stiffness_for_frequency(look, sheet.frequency_hz)
         put("frame.out_of_plane_stiffness_nm_rad", k_out, "so that the model's linearised free-free mode is at the "
             f"given {sheet.frequency_hz:g} Hz")
     else:
@@ -311,8 +311,8 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
         " us (Table 5.8: 55, 56 us)", rule=True)
 
     look = BuildLookup(values)
-    props = racket_modes.mass_properties(look)
-    frequency = racket_modes.out_of_plane_hz(look)
+    props = modes.mass_properties(look)
+    frequency = modes.out_of_plane_hz(look)
     checks = {}
 
     def check(name: str, target: float, model: float) -> None:
@@ -331,7 +331,7 @@ def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None)
         check("ra", sheet.ra, rules.ra_of(values["frame.out_of_plane_stiffness_nm_rad"], lever))
     # per_b2: how the twistweight grows with the hoop's squared half width (the calibration's slope)
     derived = {"strung_mass_kg": props["mass_kg"], "string_mass_kg": strings, "frequency_hz": frequency,
-               "in_plane_frequency_hz": racket_modes.in_plane_hz(look), "ra": rules.ra_of(k_out, lever),
+               "in_plane_frequency_hz": modes.in_plane_hz(look), "ra": rules.ra_of(k_out, lever),
                "twistweight_kgm2": props["twistweight_kgm2"], "polar_kgm2": props["polar_kgm2"],
                "hoop_half_width_m": math.sqrt(b2), "twistweight_per_b2_kg": per_b2}
     return Built(values, sources, estimated, checks, derived)

@@ -1,18 +1,18 @@
 """The spec-sheet builder calibrated on measured rackets, and checked on rackets it never saw.
 
-Two of the builder's rules have constants no spec value fixes (:class:`~backhand.identification.
-racket_rules.Rules`): the RA rule (how stiff the pin is for a given RA) and the hoop's width when
+Two of the builder's rules have constants no spec value fixes (:class:`~backhand.rackets.rules.
+Rules`): the RA rule (how stiff the pin is for a given RA) and the hoop's width when
 no twistweight is given. Both are fitted here on the calibration part of the Tennis Warehouse
-University set (:mod:`backhand.identification.racket_twu`) by ordinary least squares, in closed
+University set (:mod:`backhand.rackets.twu`) by ordinary least squares, in closed
 form, so the fit repeats to the bit:
 
 - RA rule: each calibration racket is built from its mass, balance, swingweight, RA, length and head;
   the pin stiffness that puts the model's free-free mode at TWU's measured vibration frequency is
-  found (``racket_modes.stiffness_for_frequency``) and log(k / d^2) is fitted on log(RA / 65):
+  found (``modes.stiffness_for_frequency``) and log(k / d^2) is fitted on log(RA / 65):
   k = constant x (RA / 65)^exponent x d^2.
 - hoop: the model's twistweight is linear in the hoop's squared half width b^2, so the b each racket
   needs for its measured twistweight is exact; b over the head's own half width is fitted on the
-  head size, mass, balance and swingweight (racket_rules.HOOP_TERMS). Rackets whose b lies outside
+  head size, mass, balance and swingweight (rules.HOOP_TERMS). Rackets whose b lies outside
   what the builder accepts for a given twistweight are left out of this fit (counted).
 
 Then every held-out racket is built from the same specs by the fitted rules, and its model
@@ -27,17 +27,17 @@ import math
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.identification import racket_modes
-from backhand.identification.racket_build import FRAME_WALL_M, BuildLookup, build
-from backhand.identification.racket_rules import (  # noqa: F401 (twu_rules: re-exported)
+from backhand.rackets import modes
+from backhand.rackets.build import FRAME_WALL_M, BuildLookup, build
+from backhand.rackets.rules import (  # noqa: F401 (twu_rules: re-exported)
     HOOP_TERMS,
     THESIS_RULES,
     Rules,
     sheet_value,
     twu_rules,
 )
-from backhand.identification.racket_specs import read_specs
-from backhand.identification.racket_twu import HELD_OUT_EVERY, TWU_SOURCE, Measured, spec_fields, twu_rackets
+from backhand.rackets.specs import read_specs
+from backhand.rackets.twu import HELD_OUT_EVERY, TWU_SOURCE, Measured, spec_fields, twu_rackets
 
 INPUTS = ("mass_g", "balance_cm", "swingweight", "ra", "head_in2", "length_in")  # what a prediction starts from
 BASELINE_COLUMNS = ("weight_g", "balance_cm", "swingweight", "flex_rdc", "headsize_in2", "length_in")
@@ -64,7 +64,7 @@ def _needs(table) -> dict[str, np.ndarray]:
             refused.append({"code": row["code"], "error": why})
             continue
         look = BuildLookup(built.values)
-        stiffness = racket_modes.stiffness_for_frequency(look, float(row["vibration_hz"]))
+        stiffness = modes.stiffness_for_frequency(look, float(row["vibration_hz"]))
         derived = built.derived
         b0 = derived["hoop_half_width_m"]
         b2 = b0**2 + (float(row["twistweight"]) * 1e-4 - derived["twistweight_kgm2"]) / derived["twistweight_per_b2_kg"]
@@ -156,6 +156,8 @@ def calibration_text(rules: Rules, facts: dict) -> str:
         return f"{key} = {{ value = {value!r}, source = \"{rules.source}\" }}"
 
     return "\n".join([
+        # The header's module name is the one of the shipped file, whose bytes are stamped into a design's
+        # fingerprint (studies.design.evaluate.rules_stamp): kept as it was written.
         "# The spec-sheet builder's TWU rules (backhand.identification.racket_calibration), written by",
         "# `backhand racket calibrate --out` from the bundled twu-specs.csv; a test refits and compares.",
         f"# Used {facts['used_ra']} rackets for the RA rule and {facts['used_hoop']} for the hoop.",

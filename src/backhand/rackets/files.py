@@ -16,9 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from backhand.errors import InputError
-from backhand.identification.racket_build import Built, build
-from backhand.identification.racket_specs import FIELDS, SpecSheet, read_specs
 from backhand.parameters import Preset
+from backhand.rackets.build import Built, build
+from backhand.rackets.specs import FIELDS, SpecSheet, read_specs
 
 SECTIONS = ("frame", "stringbed", "stringbed.geometry", "friction", "reference")
 
@@ -70,7 +70,7 @@ def validated(name: str, description: str, built: Built) -> Preset:
 def convert(fields: dict[str, Any], *, allow_non_itf: bool = False, default_name: str = "racket",
             rules=None) -> Converted:
     """A spec sheet to a checked preset; ``rules``: the builder's free constants (``twu``, the
-    default, or ``thesis``; :func:`~backhand.identification.racket_rules.named_rules`)."""
+    default, or ``thesis``; :func:`~backhand.rackets.rules.named_rules`)."""
     sheet = read_specs(fields, allow_non_itf=allow_non_itf, default_name=default_name)
     built = build(sheet, rules=rules)
     return Converted(sheet, built, validated(sheet.name, description(sheet), built))

@@ -8,7 +8,7 @@ the last from the model's equations linearised at rest: a small mass and stiffne
 translation and rotation, the bend at the pin, and for the out-of-plane mode the nine string
 deflections with the membrane stiffness ST0 / L of each pre-tensioned spring), whose generalised
 eigenvalues are the squared angular frequencies. No time integration, no compiled model: a few
-hundred rackets take well under a second. ``tests/test_racket_specs.py`` checks these frequencies
+hundred rackets take well under a second. ``tests/rackets/test_racket_specs.py`` checks these frequencies
 against the compiled model's own linearisation and the closed-form two-body frequency.
 """
 

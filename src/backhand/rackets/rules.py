@@ -1,7 +1,7 @@
 """The spec-sheet builder's free constants (:class:`Rules`): the ones no spec value fixes, the RA
 rule and the hoop's width without a twistweight; the thesis's (issue 17) and the TWU calibration's,
 shipped as presets/measured_rackets/twu-calibration.toml (fitted by
-:mod:`backhand.identification.racket_calibration`)."""
+:mod:`backhand.rackets.calibration`)."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from functools import lru_cache
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.identification.racket_specs import FRAME_WALL_M, INCH_M, SpecSheet
 from backhand.parameters import PRESET_ROOT
+from backhand.rackets.specs import FRAME_WALL_M, INCH_M, SpecSheet
 
 CALIBRATION_TOML = PRESET_ROOT / "measured_rackets" / "twu-calibration.toml"
 # The thesis's rule: Table 5.1 RA against Tables 5.7 (k) and 5.3 (pin): LM Prestige, LM 8.
@@ -39,7 +39,7 @@ class Rules:
     given: the head's own (surface half width plus half the wall) times factor + sum of
     coefficient x (value / reference - 1) over :data:`HOOP_TERMS`. ``thesis``: issue 17's rule
     from the thesis's two frames, the hoop as wide as the head; ``twu``: calibrated on the Tennis
-    Warehouse University set (:mod:`backhand.identification.racket_calibration`)."""
+    Warehouse University set (:mod:`backhand.rackets.calibration`)."""
 
     name: str
     ra_constant: float  # N m/rad per m^2 at the reference RA

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from backhand.errors import InputError
-from backhand.identification.racket_modes import SWINGWEIGHT_AXIS_M
+from backhand.rackets.modes import SWINGWEIGHT_AXIS_M
 
 INCH_M = 0.0254
 LBF_N = 4.4482216152605

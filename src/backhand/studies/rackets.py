@@ -60,15 +60,15 @@ def parse_points(text: str | None) -> list[tuple[int, int]] | None:
 
 def racket_row(name: str) -> dict[str, Any]:
     """A racket's spec-sheet values as the model has them (strung) and its free-free frequency."""
-    from backhand.identification import racket_modes
     from backhand.parameters.racket import load_racket
+    from backhand.rackets import modes
 
     racket = load_racket(name)
-    props = racket_modes.mass_properties(racket)
+    props = modes.mass_properties(racket)
     return {"racket": name, "name": racket.name, "mass_g": round(props["mass_kg"] * 1e3, 1),
             "balance_cm": round(props["balance_m"] * 100, 2), "swingweight": round(props["swingweight_kgm2"] * 1e4, 1),
             "twistweight": round(props["twistweight_kgm2"] * 1e4, 2),
-            "frequency_hz": round(racket_modes.out_of_plane_hz(racket), 1),
+            "frequency_hz": round(modes.out_of_plane_hz(racket), 1),
             "initial_tension_n": round(racket["stringbed.initial_tension_n"], 1)}
 
 

@@ -35,15 +35,15 @@ def sheet(name: str) -> dict:
 
 
 def rebuilt(name: str):
-    from backhand.identification.racket_files import convert
+    from backhand.rackets.files import convert
 
     return convert(sheet(name), rules="thesis")  # issue 17's rules, calibrated on these very frames
 
 
 def parameter_rows() -> list[dict]:
     """Each compared parameter: the laboratory preset's value, the rebuild's, the difference."""
-    from backhand.identification import racket_modes
     from backhand.parameters.racket import load_racket
+    from backhand.rackets import modes
 
     rows = []
     for name in TABLE_5_1:
@@ -52,8 +52,8 @@ def parameter_rows() -> list[dict]:
             rows.append({"racket": name, "parameter": path, "laboratory": lab[path],
                          "rebuilt": float(f"{built[path]:.4g}"),
                          "difference_percent": round((built[path] / lab[path] - 1) * 100, 1)})
-        for label, function in (("free-free out of plane (Hz)", racket_modes.out_of_plane_hz),
-                                ("free-free in plane (Hz)", racket_modes.in_plane_hz)):
+        for label, function in (("free-free out of plane (Hz)", modes.out_of_plane_hz),
+                                ("free-free in plane (Hz)", modes.in_plane_hz)):
             a, b = function(lab), function(built)
             rows.append({"racket": name, "parameter": label, "laboratory": round(a, 1), "rebuilt": round(b, 1),
                          "difference_percent": round((b / a - 1) * 100, 1)})

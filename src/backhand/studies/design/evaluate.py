@@ -60,7 +60,7 @@ class Task:
 
 
 def rules_stamp() -> str:
-    from backhand.identification.racket_rules import CALIBRATION_TOML
+    from backhand.rackets.rules import CALIBRATION_TOML
 
     return hashlib.sha256(CALIBRATION_TOML.read_bytes()).hexdigest()[:12]
 
@@ -85,8 +85,8 @@ class Evaluator:
         if not task.players:
             mm = None if task.impact_mm is None else tuple(float(v) for v in task.impact_mm.split(","))
             return [(task.point, mm)]
-        from backhand.identification.racket_files import convert
         from backhand.parameters.racket import stringbed_geometry
+        from backhand.rackets.files import convert
         from backhand.simulation.face import reach_mm
         from backhand.studies.session import draw_places, resolve_players
 
@@ -138,7 +138,7 @@ class Evaluator:
     def specs(self, specs: dict) -> dict:
         """A design's outcome: its spec sheet checked (the rules named when one is broken), built,
         and run."""
-        from backhand.identification.racket_files import convert
+        from backhand.rackets.files import convert
 
         try:
             converted = convert({"name": "design", "strung": True, **specs},

@@ -12,7 +12,7 @@ ellipsoid is moved back towards the mean until it is inside). Without ``twu`` th
 the ranges alone. Tension (no TWU column) and the string pattern (a choice) come after.
 
 The rules (``itf``): the ITF Rules of Tennis, Rule 4 and Appendix II, as the builder checks them
-(:func:`~backhand.identification.racket_specs.check_itf`, refusals by rule name).
+(:func:`~backhand.rackets.specs.check_itf`, refusals by rule name).
 """
 
 from __future__ import annotations
@@ -24,11 +24,11 @@ from functools import cached_property
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.identification.racket_specs import parse_pattern, uniform_pattern_problem
+from backhand.rackets.specs import parse_pattern, uniform_pattern_problem
 
 ENVELOPE_FIELDS = ("mass_g", "balance_cm", "swingweight", "twistweight", "ra", "head_in2", "length_in")
 ENVELOPE_QUANTILE = 0.99  # of the real rackets' own Mahalanobis distances
-# No TWU column: the usual 50-60 lbs (racket_specs.ESTIMATES) widened by 5 lbs either way.
+# No TWU column: the usual 50-60 lbs (rackets.specs.ESTIMATES) widened by 5 lbs either way.
 TENSION_LBS = (45.0, 65.0)
 # The patterns of the published sheets here (docs/rackets/*.specs.toml: 16x19, 18x20, 16x20) and the
 # builder's estimate (16x19), with 16x18, the open pattern of the same mains.
@@ -62,7 +62,7 @@ class Space:
 
     @cached_property
     def _twu(self):
-        from backhand.identification.racket_twu import FIELD_COLUMNS, twu_rackets
+        from backhand.rackets.twu import FIELD_COLUMNS, twu_rackets
 
         table = twu_rackets().table
         values = table[[FIELD_COLUMNS[f] for f in ENVELOPE_FIELDS]].to_numpy(dtype=float)
@@ -143,7 +143,7 @@ class Space:
 
     def nearest(self, specs: dict, n: int = 5) -> list[dict]:
         """The ``n`` real rackets nearest a design, by distance in the set's standard deviations."""
-        from backhand.identification.racket_twu import FIELD_COLUMNS
+        from backhand.rackets.twu import FIELD_COLUMNS
 
         twu = self._twu
         table = twu["table"]
