@@ -38,8 +38,6 @@ KNOWN_UPWARD = {
     ("backhand.mechanics.codegen", "backhand.models.backhand"):
         "SHIPPED_MODELS names the registry of the shipped models as text (for regenerate-shipped and the child "
         "process that derives a model); codegen.py is hashed into the shipped models",
-    ("backhand.simulation.benchmark", "backhand.cli"):
-        "times the command line's cold start in a child process (python -m backhand.cli simulate); no import",
 }
 
 

@@ -1,7 +1,9 @@
-"""``backhand bench``: wall times of the fast path, and its speed-ups, measured side by side in one run.
+"""``backhand bench``'s trials and impacts: wall times of the fast path, and its speed-ups, measured
+side by side in one run.
 
 Warm times are medians over repeated runs after a first run that loads the compiled models; the
-cold start runs the README's main command in a child process with an empty model cache. The
+cold start runs the README's main command (given by ``cli/bench.py``, which names the command line:
+nothing here ties the bench to the floor above it) in a child process with an empty model cache. The
 reference path integrates the same equations with ``sympy.lambdify`` and scipy's ``solve_ivp``
 (RK45) at the same tolerances, through the same :func:`~backhand.mechanics.problem.solve`.
 """
@@ -11,7 +13,6 @@ from __future__ import annotations
 import os
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -148,7 +149,9 @@ def _reference_integration(setup: sim.Setup) -> float:
     return time.perf_counter() - started
 
 
-def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
+def trial_benchmark(repeats: int = 5, cold_command: list[str] | None = None) -> dict:
+    """Trial :data:`TRIAL`'s timings; ``cold_start_s`` runs ``cold_command`` (the command line's
+    ``simulate --trial 36``) in a fresh process, or is None without one."""
     setup = sim.prepare(TRIAL)
     sim.simulate(setup)  # load compiled code
     bare = sim.prepare(TRIAL, overrides={"options.muscles": False})
@@ -199,8 +202,7 @@ def trial_benchmark(repeats: int = 5, cold: bool = True) -> dict:
     out.update(rhs_timing(setup))
     out["integrations"] = integration_counts(setup)
     out["integrations_torque_driven"] = integration_counts(torque_driven)
-    out["cold_start_s"] = cold_start([sys.executable, "-m", "backhand.cli", "simulate", "--trial", str(TRIAL)]) \
-        if cold else None
+    out["cold_start_s"] = cold_start(cold_command) if cold_command else None
     return out
 
 

@@ -79,7 +79,7 @@ def sa_against_modern(racket: str = "lm8-57", start_racket: str = "lm-prestige-5
     return out
 
 
-if __name__ == "__main__":  # python -m backhand.identification.benchmark [SA budget]
+if __name__ == "__main__":  # python -m backhand.bench.identification [SA budget]
     import json
     import sys
 
