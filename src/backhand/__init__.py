@@ -28,7 +28,7 @@ _LAZY = {
     "Problem": ("backhand.mechanics.problem", "Problem"),
     "solve": ("backhand.mechanics.problem", "solve"),
     "solve_batch": ("backhand.mechanics.problem", "solve_batch"),
-    "write_outputs": ("backhand.report.backhand", "write_outputs"),
+    "write_outputs": ("backhand.report.run_folder", "write_outputs"),
     "sweep": ("backhand.api", "sweep"),
 }
 

@@ -59,7 +59,7 @@ def simulate(trial: int | str | Path | Trial = 36, *, racket: str | Path | None 
     result = _simulate_setup(setup, no_ball_baseline=no_ball_baseline)
     result.summary = in_sign_convention(result.summary, signs)
     if out is not None:
-        from backhand.report.backhand import write_outputs
+        from backhand.report.run_folder import write_outputs
 
         result.summary["outputs"] = write_outputs(result, Path(out), overrides, summary=result.summary)
     return result

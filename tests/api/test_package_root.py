@@ -27,7 +27,7 @@ def test_import_backhand_loads_no_numerical_library():
 def test_every_public_name_is_the_modules_own_object():
     from backhand.mechanics import problem
     from backhand.parameters import racket
-    from backhand.report import backhand as outputs
+    from backhand.report import run_folder as outputs
     from backhand.simulation import experiments
 
     assert backhand.experiments is experiments

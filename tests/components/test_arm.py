@@ -13,7 +13,7 @@ from backhand.components.torque_generator import max_voluntary_torque
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.problem import solve
 from backhand.motion.chain import ChainParameters
-from backhand.parameters.backhand import defaults
+from backhand.parameters.run_defaults import defaults
 from backhand.player.strength import load_strength
 from backhand.player.strength import max_voluntary_torque as numeric_torque
 from backhand.simulation.arm import fixed_elbow_problem

@@ -142,7 +142,7 @@ def _fake_run():
 
 
 def test_an_interrupted_run_folder_is_not_left_behind(monkeypatch, tmp_path):
-    from backhand.report import backhand as report
+    from backhand.report import run_folder as report
 
     def half_written(result, folder, stem, overrides, *_):
         (folder / f"{stem}-series.csv").write_text("time_s\n0\n")
@@ -163,7 +163,7 @@ def test_an_interrupted_run_folder_is_not_left_behind(monkeypatch, tmp_path):
 
 
 def test_a_finished_run_folder_has_no_marker_or_staging(monkeypatch, tmp_path):
-    from backhand.report import backhand as report
+    from backhand.report import run_folder as report
 
     def written(result, folder, stem, overrides, *_):
         (folder / f"{stem}-series.csv").write_text("time_s\n0\n")
@@ -180,7 +180,7 @@ def test_a_finished_run_folder_has_no_marker_or_staging(monkeypatch, tmp_path):
 
 def test_written_files_and_folders_have_ordinary_permissions(monkeypatch, tmp_path):
     """Staging uses private temporary names; what is moved into place must not stay private."""
-    from backhand.report import backhand as report
+    from backhand.report import run_folder as report
 
     mask = os.umask(0o022)
     try:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from backhand.motion.loads import joint_loads  # noqa: F401  (the loads use the table's columns)
 from backhand.parameters import listing
-from backhand.parameters.backhand import SPECS
+from backhand.parameters.run_defaults import SPECS
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from backhand.cli import main
-from backhand.report.backhand import write_outputs
+from backhand.report.run_folder import write_outputs
 
 
 def test_animate_from_a_results_folder(short_run, tmp_path, capsys):

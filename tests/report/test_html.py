@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from backhand.report.backhand import write_outputs
 from backhand.report.plots import loading_figure, plt
+from backhand.report.run_folder import write_outputs
 from backhand.studies.chapter6 import THESIS_TRIALS
 
 
@@ -92,7 +92,7 @@ def test_outputs_record_the_overrides_for_redrawing(written):
 
 
 def test_figures_carry_no_raw_column_names(short_run):
-    from backhand.report.backhand import _figures
+    from backhand.report.run_folder import _figures
 
     _, result = short_run
     for _, _, fig in _figures(result, "t").values():
@@ -125,7 +125,7 @@ def test_loading_figure_marks_the_planted_peaks_and_shades_the_impact_phase():
 
 
 def test_a_failed_write_leaves_the_previous_outputs_whole(short_run, tmp_path, monkeypatch):
-    import backhand.report.backhand as outputs
+    import backhand.report.run_folder as outputs
 
     _, result = short_run
     (tmp_path / "report.html").write_text("earlier run")

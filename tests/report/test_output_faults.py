@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-import backhand.report.backhand as report
+import backhand.report.run_folder as report
 from backhand.cli import main
 from backhand.errors import InputError
 from backhand.report import folder_lock
@@ -86,7 +86,7 @@ _SLOW_WRITER = textwrap.dedent("""
     import sys, time
     from pathlib import Path
     from types import SimpleNamespace
-    import backhand.report.backhand as report
+    import backhand.report.run_folder as report
 
     folder, tag = Path(sys.argv[1]), sys.argv[2]
 

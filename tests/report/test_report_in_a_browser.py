@@ -13,7 +13,7 @@ import pytest
 from browser import find_browser, render
 from PIL import Image
 
-from backhand.report.backhand import write_outputs
+from backhand.report.run_folder import write_outputs
 
 BROWSER = find_browser()
 WIDTH, HEIGHT = 1280, 800

@@ -9,7 +9,7 @@ from html.parser import HTMLParser
 
 import pytest
 
-from backhand.report.backhand import write_outputs
+from backhand.report.run_folder import write_outputs
 from backhand.report.sections import figure_notes, strength_table
 from backhand.simulation.conventions import in_sign_convention
 from backhand.studies.chapter6 import THESIS_TRIALS
@@ -165,7 +165,7 @@ def test_notes_come_where_the_summary_raises_them():
 
 
 def test_a_note_is_printed_under_its_figure(short_run, tmp_path, monkeypatch):
-    import backhand.report.backhand as outputs
+    import backhand.report.run_folder as outputs
 
     _, result = short_run
     monkeypatch.setattr(outputs, "peak_times_ms", lambda series, summary: {"mijf_n": 0.5})

@@ -230,7 +230,7 @@ def test_outputs_are_written_in_every_format_and_read_back(tmp_path, trial36):
     import pandas as pd
     import xarray
 
-    from backhand.report.backhand import write_outputs
+    from backhand.report.run_folder import write_outputs
 
     result = sim.simulate_trial(trial36, end_ms=5.0)
     files = write_outputs(result, tmp_path)

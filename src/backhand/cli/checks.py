@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from backhand.errors import InputError
-from backhand.parameters.backhand import SPECS
+from backhand.parameters.run_defaults import SPECS
 
 SEED_MAX = 2**32 - 1  # numpy's seed range
 

@@ -217,7 +217,7 @@ def _evaluate(args) -> int:
     from backhand.errors import InputError
     from backhand.identification.data import read_performance
     from backhand.parameters import parse_assignments
-    from backhand.simulation.performance import s_mod
+    from backhand.simulation.s_mod_score import s_mod
     from backhand.simulation.trial import simulate_trial
 
     for option, value in (("--contact-time-ms", args.contact_time_ms),

@@ -111,7 +111,7 @@ def _simulate(args) -> int:
         summary.update(run_ensemble(trial, args.ensemble, args.seed, progress=True, **run))
     summary = in_sign_convention(summary, args.signs)
     if out is not None:
-        from backhand.report.backhand import write_outputs
+        from backhand.report.run_folder import write_outputs
 
         summary["outputs"] = write_outputs(result, out, overrides, summary=summary)
     kind = "RECONSTRUCTED" if summary["reconstructed"] else "measured"

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
-from backhand.simulation import performance
+from backhand.simulation import s_mod_score
 
 
 def read_table(path: str | Path, option: str, columns: list[str], optional: tuple[str, ...] = (),
@@ -57,8 +57,8 @@ def points_of(table: pd.DataFrame, option: str, name: str) -> list[tuple[int, in
 
 
 def read_performance(path: str | Path) -> pd.DataFrame:
-    """Racket kinematics relative to the hand (4.5.2), in :mod:`backhand.simulation.performance`'s format."""
-    table = read_table(path, "--performance", list(performance.COLUMNS))
+    """Racket kinematics relative to the hand (4.5.2), in :mod:`backhand.simulation.s_mod_score`'s format."""
+    table = read_table(path, "--performance", list(s_mod_score.COLUMNS))
     if len(table) < 2 or not np.all(np.diff(table["time_s"].to_numpy()) > 0):
         raise InputError("--performance", f"{Path(path).name}: time_s must increase over two or more rows",
                          "give the racket kinematics every 1 ms from impact")

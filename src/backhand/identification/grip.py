@@ -5,7 +5,7 @@ pre-force; handle torsion stiffness and damping) are varied until the simulated 
 the hand as the performance did. S_GRIP (Figure 4.11): the RMS differences of the three racket-point
 displacements (cm) and the three hand-racket angles (deg), weighted 1/6 each (1 cm = 1 deg), plus
 one penalty point per m/s between the simulated outbound ball speed and ``ball_speed_out_m_s`` when
-given. The performance file is the format of :mod:`backhand.simulation.performance`.
+given. The performance file is the format of :mod:`backhand.simulation.s_mod_score`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pandas as pd
 from backhand.identification.optimise import FreeParameter, Objective, Result, fingerprint, optimise
 from backhand.mechanics.problem import SolveError, solve_batch
 from backhand.motion.chain import chain_state_from_motion
-from backhand.simulation import performance
+from backhand.simulation import s_mod_score
 from backhand.simulation import trial as sim
 
 # (path, lower, upper, log): generous bounds around Table 4.7's values.
@@ -62,7 +62,7 @@ class GripRuns:
                 at = int(np.flatnonzero(solution.times == end)[0])
                 v = sim.global_ball_velocity(solution.states[at], solution.problem.model, self.chain_fine, end)
                 speed = float(np.linalg.norm(v))
-            return performance.racket_kinematics(self.chain_samples, series), speed
+            return s_mod_score.racket_kinematics(self.chain_samples, series), speed
 
         try:
             return solve_batch(problems[0], problems, then=kinematics)
@@ -75,7 +75,7 @@ def s_grip(simulated: pd.DataFrame, measured: pd.DataFrame, speed: float | None,
     weighted mean is S_GRIP."""
     times = measured["time_s"].to_numpy()
     parts = []
-    for name, scale in [(n, 100.0) for n in performance.POINT] + [(n, np.degrees(1.0)) for n in performance.ANGLES]:
+    for name, scale in [(n, 100.0) for n in s_mod_score.POINT] + [(n, np.degrees(1.0)) for n in s_mod_score.ANGLES]:
         model = np.interp(times, simulated["time_s"], simulated[name])
         parts.append(np.sqrt(np.mean((model - measured[name]) ** 2)) * scale)
     penalty = abs(speed - limit) if (limit is not None and speed is not None) else 0.0
@@ -89,8 +89,8 @@ class GripFit:
 
     def summary(self) -> dict:
         r = self.result
-        parts = dict(zip([*(n.removesuffix("_m") + "_rms_cm" for n in performance.POINT),
-                          *(n.removesuffix("_rad") + "_rms_deg" for n in performance.ANGLES), "ball_speed_penalty"],
+        parts = dict(zip([*(n.removesuffix("_m") + "_rms_cm" for n in s_mod_score.POINT),
+                          *(n.removesuffix("_rad") + "_rms_deg" for n in s_mod_score.ANGLES), "ball_speed_penalty"],
                          r.residuals.tolist(), strict=True))
         return {"procedure": "grip", "trial": self.trial, "parameters": r.parameters, "s_grip_percent": float(r.score),
                 "components": parts, "evaluations": r.evaluations, "method": r.method, "seed": r.seed,

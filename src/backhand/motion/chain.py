@@ -82,7 +82,7 @@ class ChainParameters:
     @classmethod
     def listing(cls, **changes: float) -> ChainParameters:
         """The listing's chain (``chain.*`` of the bundled defaults), with ``changes``."""
-        from backhand.parameters.backhand import defaults
+        from backhand.parameters.run_defaults import defaults
 
         return cls(**(defaults().section("chain") | changes))
 

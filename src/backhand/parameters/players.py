@@ -16,7 +16,7 @@ ALIASES = {"elite": "skilled", "recreational": "intermediate"}
 TRIAL = "trial"  # the trial's own swing and the defaults' preparation
 PLAYER_LEVEL_CHOICES = (TRIAL, *LEVELS, *ALIASES)
 
-# The preparation's kinds of value (its parameters in parameters/backhand.py share them).
+# The preparation's kinds of value (its parameters in parameters/run_defaults.py share them).
 ONSET_MS = Spec("real", "ms", minimum=-2000.0, maximum=0.0,
                 description="when the rise starts, ms from impact: at or before it (<= 0)")
 RISE_MS = Spec("positive", "ms", maximum=2000.0)

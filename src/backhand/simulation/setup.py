@@ -16,7 +16,6 @@ from backhand.motion.player_swing import level_swing
 from backhand.motion.trials import IN_HAND_SPEEDS, TRIAL_PREPARATION, Trial, load_trial
 from backhand.muscles.model import check_model as check_muscle_model
 from backhand.muscles.model import muscle_parameters
-from backhand.parameters.backhand import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
 from backhand.parameters.ball import BALL_SCHEMA, load_ball
 from backhand.parameters.parameter_set import Parameter, ParameterSet
 from backhand.parameters.players import PARAMETER_PATHS, TRIAL, canonical, level_sources, level_values
@@ -26,6 +25,7 @@ from backhand.parameters.racket import (
     split_overrides,
     stringbed_geometry,
 )
+from backhand.parameters.run_defaults import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
 from backhand.player.subject_file import SubjectFiles, load_subject_files, subject_segments
 from backhand.simulation import face
 from backhand.simulation.face import Impact

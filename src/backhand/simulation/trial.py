@@ -37,7 +37,6 @@ from backhand.muscles.paths import COORDINATES as MUSCLE_ANGLES
 from backhand.simulation.arm import free_joints, prepare_distal, run_distal, run_motion
 from backhand.simulation.body_loads import external_loads, humeral_flexion_torque
 from backhand.simulation.conventions import in_sign_convention
-from backhand.simulation.performance import racket_kinematics
 from backhand.simulation.preparation import co_contraction
 from backhand.simulation.racket_group import (
     HANDLE_COORDINATES,
@@ -50,6 +49,7 @@ from backhand.simulation.racket_group import (
     run_racket,
     solve_initial_grip_forces,
 )
+from backhand.simulation.s_mod_score import racket_kinematics
 from backhand.simulation.setup import Setup, grid_rows, prepare, subject_body, time_grid, trial_parameters
 from backhand.simulation.summary import (
     arm_summary,
