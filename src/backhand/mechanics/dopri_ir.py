@@ -577,6 +577,12 @@ class Integrator:
         return (input_kind.ctypes.data, input_index.ctypes.data, input_kind.shape[0], ramps.ctypes.data,
                 float(table_t0), float(table_dt), table.ctypes.data, rows, columns), table
 
+    @staticmethod
+    def _points(times, states, parameters) -> tuple:
+        """Many points' times, states and parameters as contiguous float arrays, and (points, states)."""
+        arrays = tuple(np.ascontiguousarray(a, dtype=float) for a in (times, states, parameters))
+        return arrays, arrays[1].shape
+
     def integrate(self, model, y0, t0, t_end, p, input_kind, input_index, ramps, table_t0, table_dt, table,
                   rtol, atol, h_initial, h_max, sample_dt, sample_origin, event_mask, max_steps):
         kernel = [k.__wrapper_address__() for k in model]
@@ -606,11 +612,8 @@ class Integrator:
     def evaluate_outputs(self, model, times, states, p, input_kind, input_index, ramps, table_t0, table_dt, table,
                          n_outputs):
         kernel = [k.__wrapper_address__() for k in model]
-        times = np.ascontiguousarray(times, dtype=float)
-        states = np.ascontiguousarray(states, dtype=float)
-        p = np.ascontiguousarray(p, dtype=float)
+        (times, states, p), (k_points, n) = self._points(times, states, p)
         packed, table = self._inputs(input_kind, input_index, ramps, table_t0, table_dt, table)
-        k_points, n = states.shape
         m = n // 2
         out = np.empty((k_points, n_outputs))
         work = np.zeros(2 * n + max(n_outputs, 1) + m * m + m + max(input_kind.shape[0], 1))
@@ -622,11 +625,8 @@ class Integrator:
     def evaluate_derivatives(self, model, times, states, parameters, input_kind, input_index, ramps, table_t0,
                              table_dt, table):
         kernel = [k.__wrapper_address__() for k in model]
-        times = np.ascontiguousarray(times, dtype=float)
-        states = np.ascontiguousarray(states, dtype=float)
-        parameters = np.ascontiguousarray(parameters, dtype=float)
+        (times, states, parameters), (k_points, n) = self._points(times, states, parameters)
         packed, table = self._inputs(input_kind, input_index, ramps, table_t0, table_dt, table)
-        k_points, n = states.shape
         m = n // 2
         out = np.empty((k_points, n))
         work = np.zeros(m * m + m + max(input_kind.shape[0], 1))
