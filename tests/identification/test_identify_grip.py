@@ -38,7 +38,7 @@ def twin(at_rest_36):
     (kinematics, speed), = runs.run([planted])
     measured = kinematics.copy()
     rng = np.random.default_rng(0)
-    for column in grip.performance.POINT:
+    for column in grip.s_mod_score.POINT:
         measured[column] += rng.normal(0.0, 0.0005, len(measured))
     return runs, base, planted, measured, speed
 
