@@ -42,7 +42,7 @@ D = (-12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0, -10690763975
      701980252875.0 / 199316789632.0, -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)  # k1, k3..k7
 STAGE_TIMES = (0.2, 0.3, 0.8, 8.0 / 9.0)
 
-# The entry points' C signatures: (name, result, arguments) with "d" double, "i" int64, "p" address.
+# The entry points' C signatures: name -> (result, arguments), "d" a double, "i" an int64, "p" an address.
 SIGNATURES = {
     "integrate": ("i", "ii" "ipddp" "ppipddpii" "dddddd" "pii" "ppi" "ppp"),
     "evaluate_outputs": ("v", "iiii" "ppp" "ppipddpii" "ipp"),

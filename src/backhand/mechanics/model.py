@@ -201,8 +201,8 @@ def compile_assembly(key: str, factory: Callable[[], Assembly]) -> Model:
 
 
 def compile_assemblies(factories: Mapping[str, Callable[[], Assembly]]) -> dict[str, Model]:
-    """:func:`compile_assembly` for several assemblies, their kernels compiled while the integrator
-    compiles in its children (a first run)."""
+    """:func:`compile_assembly` for several assemblies (with ``BACKHAND_COMPILER=numba``, their
+    kernels compiled while numba's integrator compiles in its children on a first run)."""
     loaded_keys = {key: (codegen.cache_key(key), kernels.compiler()) for key in factories}
     with _COMPILE_GUARD:  # one first load at a time in a process (threads may ask at once)
         _load_missing(factories, loaded_keys)
