@@ -95,7 +95,8 @@ def test_figures_carry_no_raw_column_names(short_run):
     from backhand.report.run_folder import _figures
 
     _, result = short_run
-    for _, _, fig in _figures(result, "t").values():
+    for _, _, draw in _figures(result, "t").values():
+        fig = draw()
         texts = [ax.get_xlabel() for ax in fig.axes] + [ax.get_ylabel() for ax in fig.axes]
         texts += [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
         assert texts and not [t for t in texts if "_" in t]

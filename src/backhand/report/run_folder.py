@@ -14,6 +14,8 @@ import json
 import math
 import re
 import shutil
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -45,11 +47,13 @@ FIGURES = {
 REPORT_NAME = "report.html"
 
 
-def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
-    """Figure key -> (file name, caption, matplotlib figure) for the columns this run has."""
+def _figures(result, title: str) -> dict[str, tuple[str, str, Callable[[], Any]]]:
+    """Figure key -> (file name, caption, a function that draws the matplotlib figure) for the
+    columns this run has: each is drawn when it is written, so one figure is open at a time."""
     series, summary = result.series, result.summary
     contact = summary.get("contact_time_ms")
-    made = {"elbow_loading": ("elbow_loading.png", FIGURES["elbow_loading"][1], loading_figure(series, summary, title))}
+    made = {"elbow_loading": ("elbow_loading.png", FIGURES["elbow_loading"][1],
+                              partial(loading_figure, series, summary, title))}
     specs = dict(FIGURES)
     point = summary["point"].replace(",", "_")
     specs["ball_force"] = ("ball_force.png", f"Ball-string force at the struck point {summary['point']}",
@@ -63,10 +67,10 @@ def _figures(result, title: str) -> dict[str, tuple[str, str, Any]]:
     for key, (name, caption, columns, quantity) in specs.items():
         if columns is None or not all(c in series for c in columns):
             continue
-        made[key] = (name, caption, series_figure(series, columns, f"{caption}: {title}", quantity, contact))
+        made[key] = (name, caption, partial(series_figure, series, columns, f"{caption}: {title}", quantity, contact))
     if "muscle_ecrb_force_n" in series:
-        made["tendon"] = ("ecrb_tendon.png", "ECRB's force and length around impact", tendon_figure(series, summary,
-                                                                                                    title))
+        made["tendon"] = ("ecrb_tendon.png", "ECRB's force and length around impact",
+                          partial(tendon_figure, series, summary, title))
     return made
 
 
@@ -264,8 +268,8 @@ def _write_all(result, folder: Path, stem: str, overrides: dict[str, Any],
     title = f"trial {trial_label(result.parameters)}{' (RECONSTRUCTED)' if reconstructed else ''}, {s['racket']}, " \
         f"point {s['point']}"
     pictures = []
-    for key, (name, caption, fig) in _figures(result, title).items():
-        save_figure(fig, folder / f"{stem}-{name}")
+    for key, (name, caption, draw) in _figures(result, title).items():
+        save_figure(draw(), folder / f"{stem}-{name}")
         written[key] = f"{stem}-{name}"
         pictures.append((key, caption, (folder / f"{stem}-{name}").read_bytes()))
     options = {"end_ms": result.parameters["end_ms"], "sample_ms": result.parameters["sample_ms"],
