@@ -391,45 +391,16 @@ def run_from_result(setup, result) -> RunForDrawing:
                          _title(_label(s), s["reconstructed"], s["racket"], s["point"]))
 
 
-def _summary_pattern(trial: int | str | None) -> str:
-    """The summary file of a run: a bundled trial's number, a user trial's name, or any run."""
-    if trial is None:
-        return "*-summary.json"
-    text = str(trial).strip()
-    return f"trial-{int(text):02d}-summary.json" if text.isdigit() else f"{text}-summary.json"
-
-
 def run_from_folder(folder: Path, trial: int | str | None = None) -> RunForDrawing:
-    """A run that ``simulate --out`` wrote: its series (Parquet, else CSV) and summary JSON. A
-    user's trial is read again from the trial file the run recorded."""
-    import json
-
+    """A run that ``simulate --out`` wrote (:func:`backhand.report.run_folder.read_run`), with its
+    chain, racket and trial made again from what it recorded. A user's trial is read again from the
+    trial file the run recorded."""
     from backhand.motion.trials import load_trial, load_trial_file
     from backhand.parameters.racket import load_racket
+    from backhand.report.run_folder import read_run
     from backhand.simulation.trial import subject_body
 
-    if not folder.is_dir():
-        raise InputError("--from", f"{folder} is not a folder", "give the folder that `simulate --out` wrote")
-    pattern = _summary_pattern(trial)
-    summaries = sorted(folder.glob(pattern))
-    if not summaries:
-        raise InputError("--from", f"no {pattern} in {folder}", "run `backhand simulate --trial N --out DIR` first")
-    if len(summaries) > 1:
-        raise InputError("--trial", f"{folder} holds {len(summaries)} runs", "say which with --trial N (or NAME)")
-    stem = summaries[0].name.removesuffix("-summary.json")
-    try:
-        saved = json.loads(summaries[0].read_text())
-        parameters, summary = saved["parameters"], saved["summary"]
-    except (ValueError, KeyError) as exc:
-        raise InputError("--from", f"{summaries[0]} is not a run summary ({exc})",
-                         "write it again with simulate --out") from None
-    parquet, csv = folder / f"{stem}-series.parquet", folder / f"{stem}-series.csv"
-    if parquet.exists():
-        series = pd.read_parquet(parquet)
-    elif csv.exists():
-        series = pd.read_csv(csv)
-    else:
-        raise InputError("--from", f"no {stem}-series.parquet or .csv in {folder}", "write it with simulate --out")
+    parameters, summary, series = read_run(folder, trial)
     options = parameters.get("options", {})
     gravity = ChainParameters.listing().gravity_m_s2 if options.get("options.gravity", True) else 0.0
     recorded = {row["path"].removeprefix("chain."): row["value"] for row in parameters.get("parameter_set", [])

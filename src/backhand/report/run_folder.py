@@ -132,6 +132,43 @@ def output_stem(parameters: dict[str, Any]) -> str:
     return name or "trial"
 
 
+def summary_pattern(trial: int | str | None) -> str:
+    """The summary file of a run: a bundled trial's number, a user trial's name, or any run."""
+    if trial is None:
+        return "*-summary.json"
+    text = str(trial).strip()
+    return f"trial-{int(text):02d}-summary.json" if text.isdigit() else f"{text}-summary.json"
+
+
+def read_run(folder: Path, trial: int | str | None = None) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    """A run that :func:`write_outputs` wrote into ``folder``, read back: its recorded parameters,
+    its summary and its series (Parquet, else CSV). ``trial`` says which run where the folder holds
+    several (a bundled trial's number or a user trial's name)."""
+    import pandas as pd
+
+    if not folder.is_dir():
+        raise InputError("--from", f"{folder} is not a folder", "give the folder that `simulate --out` wrote")
+    pattern = summary_pattern(trial)
+    summaries = sorted(folder.glob(pattern))
+    if not summaries:
+        raise InputError("--from", f"no {pattern} in {folder}", "run `backhand simulate --trial N --out DIR` first")
+    if len(summaries) > 1:
+        raise InputError("--trial", f"{folder} holds {len(summaries)} runs", "say which with --trial N (or NAME)")
+    stem = summaries[0].name.removesuffix("-summary.json")
+    try:
+        saved = json.loads(summaries[0].read_text())
+        parameters, summary = saved["parameters"], saved["summary"]
+    except (ValueError, KeyError) as exc:
+        raise InputError("--from", f"{summaries[0]} is not a run summary ({exc})",
+                         "write it again with simulate --out") from None
+    parquet, csv = folder / f"{stem}-series.parquet", folder / f"{stem}-series.csv"
+    if parquet.exists():
+        return parameters, summary, pd.read_parquet(parquet)
+    if csv.exists():
+        return parameters, summary, pd.read_csv(csv)
+    raise InputError("--from", f"no {stem}-series.parquet or .csv in {folder}", "write it with simulate --out")
+
+
 INCOMPLETE_MARKER = "INCOMPLETE"  # present in a folder while a run is being moved into it
 
 
