@@ -97,17 +97,26 @@ def test_members_differ_and_the_same_seed_repeats(trial36, members36):
     assert not np.allclose(members36[0].motion.samples, other[0].motion.samples)
 
 
-@pytest.mark.slow
-def test_ranges_are_the_members_percentiles(trial36, members36):
-    result = ensemble.run_ensemble(trial36, 2, seed=7)
+def _ranges_are_percentiles_of(result, members) -> list[list[float]]:
+    """Checks the ensemble's runs are the members' and each range their percentiles; each
+    measure's values."""
     runs = result["ensemble"]["runs"]
-    for run, member in zip(runs, members36, strict=True):  # the same members as members() gives
+    for run, member in zip(runs, members, strict=True):
         assert run["racket_velocity_m_s"] == list(member.targets.racket_velocity_m_s)
+    measured = []
     for key, measure in ensemble.MEASURES.items():
         values = [r[measure] for r in runs]
         p5, median, p95 = result[key]
         assert median == pytest.approx(np.median(values))
         assert min(values) <= p5 <= median <= p95 <= max(values)
+        measured.append(values)
+    return measured
+
+
+@pytest.mark.slow
+def test_ranges_are_the_members_percentiles(trial36, members36):
+    # the same members as members() gives
+    _ranges_are_percentiles_of(ensemble.run_ensemble(trial36, 2, seed=7), members36)
 
 
 def test_ensemble_size_is_checked(trial36):
@@ -135,14 +144,7 @@ def test_a_draw_stays_within_the_uncertainty_and_repeats_from_its_stream(trial36
 
 def test_ranges_are_the_percentiles_of_the_members_given(trial36, stand_ins36):
     result = ensemble.run_ensemble(trial36, 2, seed=7, built=stand_ins36)
-    runs = result["ensemble"]["runs"]
-    for run, member in zip(runs, stand_ins36, strict=True):
-        assert run["racket_velocity_m_s"] == list(member.targets.racket_velocity_m_s)
-    for key, measure in ensemble.MEASURES.items():
-        values = [r[measure] for r in runs]
-        p5, median, p95 = result[key]
-        assert median == pytest.approx(np.median(values))
-        assert min(values) <= p5 <= median <= p95 <= max(values)
+    for values in _ranges_are_percentiles_of(result, stand_ins36):
         assert values[0] != values[1]  # the members' motions differ, so do their loads
     with pytest.raises(InputError, match="2 members given"):
         ensemble.run_ensemble(trial36, 3, seed=7, built=stand_ins36)

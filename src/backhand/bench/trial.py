@@ -85,8 +85,7 @@ def component_timings(repeats: int = 5, batch_size: int = 64) -> dict:
 
 def rhs_timing(setup: sim.Setup, calls: int = 20000) -> dict:
     """One right-hand side of the racket model (its compiled functions and the linear solve, called
-    in a compiled loop at the impact state, so no Python dispatch is timed), and how many a trial
-    takes."""
+    in a compiled loop at the impact state, so no Python dispatch is timed)."""
     problem = sim.racket_problem(setup, sim.chain_state_from_motion(setup.trial.motion, sim.time_grid(setup.end_s),
                                                                     setup.chain)).problem
     model = problem.model
@@ -98,11 +97,8 @@ def rhs_timing(setup: sim.Setup, calls: int = 20000) -> dict:
     started = time.perf_counter()
     integrator.repeat_rhs(model.functions, calls, 0.0, y, p, x)
     per_call = (time.perf_counter() - started) / calls
-    solution = solve(problem)
-    return {"rhs_us": per_call * 1e6, "rhs_evaluations": solution.n_rhs, "steps": solution.n_steps,
-            "rhs_model": model.key,
-            "rhs_state_size": int(y.size), "compiler": kernels.compiler(),
-            "formulation": setup.options["options.formulation"]}
+    return {"rhs_us": per_call * 1e6, "rhs_model": model.key, "rhs_state_size": int(y.size),
+            "compiler": kernels.compiler(), "formulation": setup.options["options.formulation"]}
 
 
 def integration_counts(setup: sim.Setup) -> dict[str, dict[str, int]]:
@@ -202,6 +198,9 @@ def trial_benchmark(repeats: int = 5, cold_command: list[str] | None = None) -> 
     out.update(rhs_timing(setup))
     out["integrations"] = integration_counts(setup)
     out["integrations_torque_driven"] = integration_counts(torque_driven)
+    # how many right-hand sides (and steps) the trial's run with the ball takes
+    out["rhs_evaluations"] = out["integrations"]["with_ball"]["rhs_evaluations"]
+    out["steps"] = out["integrations"]["with_ball"]["steps"]
     out["cold_start_s"] = cold_start(cold_command) if cold_command else None
     return out
 

@@ -77,18 +77,13 @@ def _checksum(body: str) -> str:
 
 def write_module(path: Path, source: str) -> None:
     body = source if source.endswith("\n") else source + "\n"
-    write_bytes(path, (body + _CHECKSUM_PREFIX + _checksum(body) + "\n").encode())
-
-
-def write_bytes(path: Path, data: bytes) -> None:
-    """Write a file atomically (a reader never sees half of it; :func:`backhand.files.write_atomic`)."""
-    write_atomic(path, data)
+    write_atomic(path, (body + _CHECKSUM_PREFIX + _checksum(body) + "\n").encode())
 
 
 def write_checked(path: Path, data: bytes) -> None:
     """Write a binary cache file and, beside it, its SHA-256 (``read_checked`` compares them)."""
-    write_bytes(path, data)
-    write_bytes(path.with_name(path.name + ".sha256"), hashlib.sha256(data).hexdigest().encode())
+    write_atomic(path, data)
+    write_atomic(path.with_name(path.name + ".sha256"), hashlib.sha256(data).hexdigest().encode())
 
 
 def read_checked(path: Path) -> bytes | None:

@@ -8,9 +8,8 @@ definition of a model: its three straight-line functions (``model_terms``, ``mod
 ``model_outputs``) are translated here from that source into LLVM IR, compiled with llvmlite
 (numba's own LLVM binding), kept in the model cache as machine code for this CPU, and handed to the
 one integrator (``mechanics.dopri_ir``, or numba's ``mechanics.dopri``) as function pointers.
-``BACKHAND_COMPILER=numba`` compiles
-the same functions with numba instead, as the ``cfunc`` functions the generated module declares (the
-reference: the same expressions, other rounding).
+``BACKHAND_COMPILER=numba`` compiles the same functions with numba instead, as the ``cfunc``
+functions the generated module declares (the reference: the same expressions, other rounding).
 
 The translator takes only what codegen's printer emits (names, float constants, ``+ - * / **``,
 unary minus, ``math.sin cos sqrt exp``, ``abs max min``, conditional expressions on comparisons,

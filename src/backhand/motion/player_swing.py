@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from backhand.mechanics.cache import cache_dir, write_bytes
+from backhand.files import write_atomic
+from backhand.mechanics.cache import cache_dir
 from backhand.motion import rotations
 from backhand.motion.constraints import Constraints
 from backhand.motion.trials import Trial, trial_targets
@@ -107,7 +108,7 @@ def level_swing(trial: Trial, level: str) -> tuple[Trial, dict]:
                                    "(backhand.motion.player_swing)",
                     "player_level": level, "reconstruction": json.dumps(info)}
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_bytes(path, csv_text(rec.time_s, rec.values, metadata, angle_unit="deg", digits=10).encode())
+        write_atomic(path, csv_text(rec.time_s, rec.values, metadata, angle_unit="deg", digits=10).encode())
     table = read_csv(path)
     info = json.loads(table.metadata.get("reconstruction", "{}"))
     motion = JointAngleHistory(table.time_s, table.values, 0.0, table.metadata, table.source)

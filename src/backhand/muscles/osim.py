@@ -203,7 +203,8 @@ def user_model(path: str | Path, units: dict[str, str]) -> tuple[dict[str, float
     """A user's .osim model for the units it has (by the bundled model's muscle names): their
     architecture, and their paths fitted once per file content and kept in the model cache (a
     fit samples the model some ten thousand times: about a minute)."""
-    from backhand.mechanics.cache import cache_dir, source_digest, write_bytes
+    from backhand.files import write_atomic
+    from backhand.mechanics.cache import cache_dir, source_digest
 
     _, model, _ = _load(path)
     present = {unit: theirs for unit, theirs in units.items() if model.getMuscles().contains(theirs)}
@@ -215,5 +216,5 @@ def user_model(path: str | Path, units: dict[str, str]) -> tuple[dict[str, float
     if not cached.is_file():
         cached.parent.mkdir(parents=True, exist_ok=True)
         fitted = fit_model(path, present)
-        write_bytes(cached, paths_toml(fitted, present, f"fitted to {Path(path).name}").encode())
+        write_atomic(cached, paths_toml(fitted, present, f"fitted to {Path(path).name}").encode())
     return architecture(path, present), cached.read_text(encoding="utf-8")

@@ -137,7 +137,8 @@ def summary_pattern(trial: int | str | None) -> str:
     if trial is None:
         return "*-summary.json"
     text = str(trial).strip()
-    return f"trial-{int(text):02d}-summary.json" if text.isdigit() else f"{text}-summary.json"
+    run = {"trial": int(text)} if text.isdigit() else {"bundled_trial": False, "trial_name": text}
+    return f"{output_stem(run)}-summary.json"  # the name write_outputs gave it
 
 
 def read_run(folder: Path, trial: int | str | None = None) -> tuple[dict[str, Any], dict[str, Any], Any]:
