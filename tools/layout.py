@@ -4,7 +4,7 @@
 
 The graph is the one tests/architecture/test_imports.py checks (imports, lazy tables, module names
 in strings): this rewrites the text block after the ``<!-- layout -->`` marker in
-docs/architecture.md (rooms by floor, what each imports, the ties back up) and draws
+docs/architecture.md (rooms by floor, what each imports) and draws
 docs/images/layout.png (each room on its floor; an arrow that a longer path already implies is
 left out of the picture, the text block lists every one). A test fails while the block is stale.
 """
@@ -58,7 +58,7 @@ def draw(checker) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    graph = checker.rooms(checker._without_known(checker._imports()))
+    graph = checker.rooms(checker._imports())
     floor = checker.floors(graph)
     top = max(floor.values())
     place = {}
@@ -74,11 +74,6 @@ def draw(checker) -> None:
             (x0, y0), (x1, y1) = place[room], place[target]
             ax.annotate("", xy=(x1, y1 + 0.25), xytext=(x0, y0 - 0.25),
                         arrowprops={"arrowstyle": "->", "color": "0.55", "lw": 0.8, "shrinkA": 0, "shrinkB": 0})
-    for source, target in sorted(checker.KNOWN_UPWARD):
-        (x0, y0), (x1, y1) = place[checker._package(source)], place[checker._package(target)]
-        ax.annotate("", xy=(x1 + 0.02, y1 - 0.25), xytext=(x0 + 0.02, y0 + 0.25),
-                    arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.0, "linestyle": "--",
-                                "connectionstyle": "arc3,rad=-0.25", "shrinkA": 0, "shrinkB": 0})
     for room, (x, y) in place.items():
         ax.text(x, y, name[room], ha="center", va="center", fontsize=9,
                 bbox={"boxstyle": "round,pad=0.3", "facecolor": "white", "edgecolor": "0.3"})
@@ -88,8 +83,8 @@ def draw(checker) -> None:
     ax.set_ylim(-0.6, top + 0.6)
     for side in ("top", "right", "bottom"):
         ax.spines[side].set_visible(False)
-    ax.set_title("backhand's rooms by floor: grey arrows point down (the ones a longer path implies left out);\n"
-                 "red dashed: the ties back up that the import test lists", fontsize=9)
+    ax.set_title("backhand's rooms by floor: every arrow points down\n"
+                 "(the ones a longer path implies left out)", fontsize=9)
     PICTURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(PICTURE, dpi=90, metadata={"Software": None})
     plt.close(fig)

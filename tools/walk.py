@@ -24,13 +24,13 @@ Definitions:
 * a *climb back up* is a ``call`` event that enters a room on a higher floor than the caller's room
   (a return is never a climb: it goes back to the caller); ``returns`` counts the room changes made
   by ``return`` events;
-* *floors* are those of tools/layout.py (the import graph of tests/architecture/test_imports.py
-  less its ``KNOWN_UPWARD`` ties, ``floors()``: 0 for a room that imports no other, else one above
-  the highest room it imports), computed from the imported tree's sources. A tree whose room graph
-  has circles (older trees do) gets its circles broken first: while there is one (the checker's
-  ``_cycle``, rooms in sorted order), the room arrow on it that the fewest module imports make is
-  left out, on a tie the one that closes the circle (the report lists each);
-* the *impact place* walk is the same count over the calls under ``backhand.simulation.face``:
+* *floors* are those of tools/layout.py (the import graph of tests/architecture/test_imports.py,
+  ``floors()``: 0 for a room that imports no other, else one above the highest room it imports),
+  computed from the imported tree's sources. A tree whose room graph has circles (older trees do)
+  gets its circles broken first: while there is one (the checker's ``_cycle``, rooms in sorted
+  order), the room arrow on it that the fewest module imports make is left out, on a tie the one
+  that closes the circle (the report lists each);
+* the *impact place* walk is the same count over the calls under the face module (``FACES``):
   each outermost call into that module up to its return is one visit; the counts are summed over
   visits and the distinct room sequences are listed with how often each occurred.
 """
@@ -47,7 +47,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-FACE = "backhand.simulation.face"
+# The module of the face's geometry: components.face now, simulation.face in trees before it had one home.
+FACES = ("backhand.components.face", "backhand.simulation.face")
 LAZY_FLAGS = inspect.CO_GENERATOR | inspect.CO_COROUTINE | inspect.CO_ASYNC_GENERATOR
 
 
@@ -89,7 +90,13 @@ def walk(events, floor: dict[str, int]) -> dict:
             "returns": returns, "sequence": sequence, "climb_steps": climb_steps}
 
 
-def visits(events, module: str = FACE) -> list[list[tuple[str, str]]]:
+def face_module(events) -> str:
+    """The face module the recorded walk entered (the first of :data:`FACES` that it did)."""
+    entered = {event[1] for event in events if event[0] == "call"}
+    return next((m for m in FACES if m in entered), FACES[0])
+
+
+def visits(events, module: str = FACES[0]) -> list[list[tuple[str, str]]]:
     """The stretches of ``events`` under ``module``: each outermost call into it through its return."""
     out, depth, current = [], 0, []
     for event in events:
@@ -147,7 +154,7 @@ def floors_of_tree() -> tuple[dict[str, int], list[str]]:
     import layout
 
     checker = layout._checker()
-    arrows = checker._without_known(checker._imports())
+    arrows = checker._imports()
     weight: Counter = Counter()
     for source, targets in arrows.items():
         for target in targets:
@@ -185,7 +192,8 @@ def measure(runs: int = 1) -> dict:
     result, events = record(run_sweep, spec, backend="serial")
     wall = time.perf_counter() - started
     whole = walk(events, floor)
-    face_visits = [walk(v, floor) for v in visits(events)]
+    face = face_module(events)
+    face_visits = [walk(v, floor) for v in visits(events, face)]
     paths = Counter(" -> ".join(short(r) for r in w["sequence"]) for w in face_visits)
     climbs = Counter()
     for w in face_visits:
@@ -203,6 +211,7 @@ def measure(runs: int = 1) -> dict:
                   "climb_steps": {f"{short(a)} -> {short(b)}": n for (a, b), n in whole["climb_steps"].most_common()},
                   "sequence": [short(r) for r in whole["sequence"]]},
         "impact_place": {
+            "module": face,
             "visits": len(face_visits),
             "stays": sum(w["stays"] for w in face_visits),
             "rooms": len({r for w in face_visits for r in w["sequence"]}),
@@ -231,7 +240,7 @@ def report(out: dict) -> str:
     shown = seq if len(seq) <= 40 else seq[:30] + [f"... ({len(seq) - 40} more) ..."] + seq[-10:]
     lines.append("  walk: " + " -> ".join(shown))
     lines += [
-        f"impact place ({FACE}): {f['visits']} visits, {f['stays']} stays in {f['rooms']} rooms, "
+        f"impact place ({f['module']}): {f['visits']} visits, {f['stays']} stays in {f['rooms']} rooms, "
         f"{f['climbs']} climbs back up ({f['climbs_into_generators']} into a generator), {f['returns']} returns",
         "  climbs: " + (", ".join(f"{k} x{n}" for k, n in f["climb_steps"].items()) or "none"),
     ]

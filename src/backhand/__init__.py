@@ -22,8 +22,9 @@ from backhand.version import __citation__, __version__
 # nothing heavy is imported until a name is used (PEP 562's module __getattr__).
 _LAZY = {
     "simulate": ("backhand.api", "simulate"),
+    "parameters": ("backhand.api", "parameter_table"),
     "load_trial": ("backhand.api", "load_trial"),
-    "load_racket": ("backhand.parameters.racket", "load_racket"),
+    "load_racket": ("backhand.presets.racket", "load_racket"),
     "experiments": ("backhand.simulation.experiments", None),
     "Problem": ("backhand.mechanics.problem", "Problem"),
     "solve": ("backhand.mechanics.problem", "solve"),
@@ -32,14 +33,10 @@ _LAZY = {
     "sweep": ("backhand.api", "sweep"),
 }
 
-__all__ = ["InputError", "__citation__", "__version__", "parameters", *(n for n in _LAZY if not n.startswith("_"))]
+__all__ = ["InputError", "__citation__", "__version__", *_LAZY]
 
 
 def __getattr__(name: str):
-    if name == "parameters":  # first use before anything imported the subpackage
-        import backhand.parameters
-
-        return backhand.parameters
     if name not in _LAZY:
         raise AttributeError(f"module 'backhand' has no attribute {name!r}")
     import importlib

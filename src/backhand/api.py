@@ -14,12 +14,12 @@ from typing import Any
 
 import pandas as pd
 
-from backhand.motion.trials import Trial
-from backhand.motion.trials import load_trial as _bundled_trial
-from backhand.motion.trials import load_trial_file as _trial_file
 from backhand.simulation.setup import prepare
 from backhand.simulation.trial import BackhandResult, in_sign_convention
 from backhand.simulation.trial import simulate as _simulate_setup
+from backhand.trials.trial_file import Trial
+from backhand.trials.trial_file import load_trial as _bundled_trial
+from backhand.trials.trial_file import load_trial_file as _trial_file
 
 
 def load_trial(trial: int | str | Path | Trial = 36, *, with_motion: bool = True) -> Trial:
@@ -70,8 +70,8 @@ def parameter_table(trial: int | str | Path | Trial = 36, racket: str | Path | N
     """Every parameter path of a simulation of ``trial`` (with its racket, or ``racket``), as
     ``backhand parameters`` lists them: a DataFrame indexed by path with value, unit, source and
     range; ``overrides`` are applied and checked as :func:`simulate` would."""
-    from backhand.parameters.ball import load_ball
-    from backhand.parameters.racket import load_racket, split_overrides
+    from backhand.presets.ball import load_ball
+    from backhand.presets.racket import load_racket, split_overrides
     from backhand.simulation.setup import trial_parameters
 
     chosen = load_trial(trial, with_motion=False)

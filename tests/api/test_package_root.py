@@ -1,5 +1,5 @@
 """The package root: the names a newcomer needs, imported only when used, the same objects as the
-modules' own, and ``backhand.parameters`` both the package and a call."""
+modules' own, and ``backhand.parameters`` the parameter table whatever was imported first."""
 
 import json
 import subprocess
@@ -26,7 +26,7 @@ def test_import_backhand_loads_no_numerical_library():
 
 def test_every_public_name_is_the_modules_own_object():
     from backhand.mechanics import problem
-    from backhand.parameters import racket
+    from backhand.presets import racket
     from backhand.report import run_folder as outputs
     from backhand.simulation import experiments
 
@@ -42,13 +42,14 @@ def test_every_public_name_is_the_modules_own_object():
         backhand.simulat  # noqa: B018
 
 
-@pytest.mark.parametrize("first", ["import backhand", "import backhand.parameters.racket",
-                                   "from backhand.parameters import load"])
-def test_parameters_is_the_package_and_a_call_whatever_was_imported_first(first):
-    code = (f"{first}\nimport backhand\nt = backhand.parameters(36)\n"
-            "print(t.loc['racket.stringbed.initial_tension_n', 'value'], callable(backhand.parameters.load))")
-    value, has_load = _python(code).split()
-    assert float(value) == pytest.approx(967.7) and has_load == "True"
+@pytest.mark.parametrize("first", ["import backhand", "import backhand.presets.racket",
+                                   "from backhand.presets import load"])
+def test_parameters_is_the_table_whatever_was_imported_first(first):
+    code = (f"{first}\nimport backhand\nimport backhand.presets\nt = backhand.parameters(36)\n"
+            "print(t.loc['racket.stringbed.initial_tension_n', 'value'], callable(backhand.presets.load), "
+            "backhand.parameters.__module__)")
+    value, has_load, module = _python(code).split()
+    assert float(value) == pytest.approx(967.7) and has_load == "True" and module == "backhand.api"
 
 
 def test_parameters_table_applies_and_checks_overrides():

@@ -5,15 +5,13 @@ Every tie between two backhand modules is an arrow:
 * an import, at the top of a file or inside a function;
 * a name in a package's lazy table (``_LAZY``: a module and an attribute, imported on first use),
   as in the package root and in ``backhand.motion``;
-* a string that is the name of a backhand module (``"backhand.models.backhand"`` in codegen's
-  ``SHIPPED_MODELS``, ``python -m backhand.cli`` run in a child process).
+* a string that is the name of a backhand module (``python -m backhand.cli`` run in a child
+  process, a module named in a table).
 
 The package root is checked like any other module. It is the top (its lazy names reach down to
 api, simulation, mechanics, report), so nothing below it may import it; the version lives in
 ``backhand.version`` for that. No arrow may lead back, neither between modules nor between the
-rooms (the top-level packages and modules). The ties back up that exist today are listed in
-``KNOWN_UPWARD``, each with the reason it stays; any other one fails, and so does a listed one that
-is gone (take it off the list).
+rooms (the top-level packages and modules), and there is no list of exceptions.
 
 docs/architecture.md draws this graph; ``python tools/layout.py`` redraws it (its text block must
 be what :func:`layout_text` gives, a test checks)."""
@@ -25,21 +23,6 @@ import backhand
 
 PACKAGE = Path(backhand.__file__).parent
 ROOT = PACKAGE.parents[1]
-
-# (from module, to module): why the tie back up stays.
-KNOWN_UPWARD = {
-    ("backhand.parameters", "backhand.api"):
-        "backhand.parameters(36), the parameter table at the package root, is the parameters package made callable "
-        "(docs/decisions.md, issue 21); listing a run's parameters needs the simulation, so the call imports api "
-        "when it is made",
-    ("backhand.motion.kane", "backhand"):
-        "prints backhand.__version__ into the joint-load module it generates; kane.py is one of the sources hashed "
-        "into the shipped generated/kane-chain.py, so its imports cannot change without regenerating that file",
-    ("backhand.mechanics.codegen", "backhand.models.backhand"):
-        "SHIPPED_MODELS names the registry of the shipped models as text (for regenerate-shipped and the child "
-        "process that derives a model); codegen.py is hashed into the shipped models",
-}
-
 
 def _module_name(path: Path) -> str:
     parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
@@ -94,10 +77,6 @@ def _imports() -> dict[str, set[str]]:
     for source, target in arrows_with_kinds():
         arrows[source].add(target)
     return arrows
-
-
-def _without_known(arrows: dict[str, set[str]]) -> dict[str, set[str]]:
-    return {m: {t for t in ts if (m, t) not in KNOWN_UPWARD} for m, ts in arrows.items()}
 
 
 def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -166,7 +145,7 @@ def _short(room: str) -> str:
 def layout_text() -> str:
     """The rooms by floor, top first, each with the rooms it imports, then the ties back up: the
     text block of docs/architecture.md."""
-    graph = rooms(_without_known(_imports()))
+    graph = rooms(_imports())
     floor = floors(graph)
     lines = []
     for level in range(max(floor.values()), -1, -1):
@@ -180,29 +159,18 @@ def layout_text() -> str:
                 line += f" {name},"
             lines.append(line.rstrip(","))
         lines.append("")
-    lines.append("ties back up (tests/architecture/test_imports.py, KNOWN_UPWARD):")
-    lines += [f"    {source} -> {target}" for source, target in sorted(KNOWN_UPWARD)]
+    lines.append("ties back up: none (tests/architecture/test_imports.py)")
     return "\n".join(lines)
 
 
 def test_no_module_imports_itself_back():
-    graph = _module_graph(_without_known(_imports()))
+    graph = _module_graph(_imports())
     assert _cycle(graph) is None, f"import circle: {' -> '.join(_cycle(graph))}"
 
 
 def test_no_package_imports_back_up():
-    graph = rooms(_without_known(_imports()))
+    graph = rooms(_imports())
     assert _cycle(graph) is None, f"package circle: {' -> '.join(_cycle(graph))}"
-
-
-def test_each_known_tie_back_up_is_there_and_closes_a_circle():
-    """The list holds what is there and nothing that need not be listed."""
-    arrows = _imports()
-    clean = _without_known(arrows)
-    for (source, target), why in KNOWN_UPWARD.items():
-        assert why and target in arrows[source], f"{source} -> {target} is gone: take it off KNOWN_UPWARD"
-        back = {m: set(ts) | ({target} if m == source else set()) for m, ts in clean.items()}
-        assert _cycle(_module_graph(back)) or _cycle(rooms(back)), f"{source} -> {target} closes no circle"
 
 
 def test_the_graph_sees_known_arrows():
@@ -211,8 +179,8 @@ def test_the_graph_sees_known_arrows():
     assert kinds[("backhand.components.frame", "backhand.mechanics.assembly")] == {"import"}
     assert ("backhand.models.rigs", "backhand.components.stringbed") in kinds
     assert "lazy" in kinds[("backhand", "backhand.api")]  # the root's lazy table
-    assert "lazy" in kinds[("backhand.motion", "backhand.motion.trials")]  # a relative one
-    assert kinds[("backhand.mechanics.codegen", "backhand.models.backhand")] == {"string"}
+    assert "lazy" in kinds[("backhand.loads", "backhand.loads.joint_loads")]  # a relative one
+    assert "string" in kinds[("backhand.cli.bench", "backhand.cli")]  # python -m backhand.cli in a child
     assert ("backhand.mechanics.model", "backhand.mechanics.model") not in kinds  # its own name is no arrow
     assert _cycle({"a": {"b"}, "b": {"a"}}) == ["a", "b", "a"]
     assert floors({"a": {"b"}, "b": {"c"}, "c": set()}) == {"a": 2, "b": 1, "c": 0}

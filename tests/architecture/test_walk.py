@@ -51,7 +51,8 @@ def test_walk_counts_stays_rooms_climbs_and_returns():
 
 def test_visits_take_each_outermost_call_into_the_face():
     tool = _walk_tool()
-    found = tool.visits(EVENTS)
+    assert tool.face_module(EVENTS) == "backhand.simulation.face"  # an older tree's face module
+    found = tool.visits(EVENTS, tool.face_module(EVENTS))
     assert len(found) == 1  # the nested call into face is inside the first visit
     out = tool.walk(found[0], FLOOR)
     assert [tool.short(r) for r in out["sequence"]] == ["simulation", "components", "parameters", "components",

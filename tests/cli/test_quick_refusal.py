@@ -10,7 +10,7 @@ import sys
 import pytest
 
 HEAVY = ("sympy", "scipy.optimize", "scipy.interpolate", "pandas", "backhand.mechanics.model",
-         "backhand.motion.reconstruct", "backhand.simulation.experiments", "backhand.simulation.trial")
+         "backhand.trials.reconstruct", "backhand.simulation.experiments", "backhand.simulation.trial")
 PROBE = f"""
 import json, sys
 from backhand.cli import main

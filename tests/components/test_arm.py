@@ -13,9 +13,9 @@ from backhand.components.torque_generator import max_voluntary_torque
 from backhand.mechanics.assembly import Assembly
 from backhand.mechanics.problem import solve
 from backhand.motion.chain import ChainParameters
-from backhand.parameters.run_defaults import defaults
 from backhand.player.strength import load_strength
 from backhand.player.strength import max_voluntary_torque as numeric_torque
+from backhand.presets.run_defaults import defaults
 from backhand.simulation.arm import fixed_elbow_problem
 
 

@@ -8,8 +8,8 @@ import pytest
 from backhand.mechanics.model import InputPlan
 from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
-from backhand.parameters.ball import load_ball
-from backhand.parameters.racket import load_racket
+from backhand.presets.ball import load_ball
+from backhand.presets.racket import load_racket
 from backhand.simulation import experiments
 from backhand.simulation import trial as sim
 

@@ -8,7 +8,7 @@ from backhand.components.frame import frame_parameters
 from backhand.mechanics.model import InputPlan
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.rigs import model
-from backhand.parameters.racket import RACKETS, load_racket
+from backhand.presets.racket import RACKETS, load_racket
 from backhand.simulation import experiments as rigs
 
 FREE = InputPlan(constants={"hammer.force_n": 0.0, **{f"gravity.{a}": 0.0 for a in "xyz"}})  # no blow, no gravity

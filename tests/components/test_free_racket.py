@@ -4,14 +4,14 @@ racket, strings and ball together are conserved through the impact, in both form
 import numpy as np
 import pytest
 
-from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
+from backhand.components.face import GEOMETRY, LISTING_PARTICLE, POINTS, friction_region, layout
 from backhand.mechanics.assembly import FORMULATIONS
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
-from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball
-from backhand.parameters.racket import friction_coefficient, load_racket, racket_parameters
+from backhand.presets.ball import contact_coefficients, friction_parameters, load_ball
+from backhand.presets.racket import friction_coefficient, load_racket, racket_parameters
 
 
 def _impact(couple_on_head: float, formulation: str):

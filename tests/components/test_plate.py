@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from backhand.parameters.ball import contact_coefficients, load_ball
+from backhand.presets.ball import contact_coefficients, load_ball
 from backhand.simulation import experiments as rigs
 
 

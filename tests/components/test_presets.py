@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from backhand.errors import InputError
-from backhand.parameters import bundled_names
-from backhand.parameters.ball import load_ball
-from backhand.parameters.racket import RACKET_SCHEMA, RACKETS, load_racket, racket_parameters
+from backhand.presets import bundled_names
+from backhand.presets.ball import load_ball
+from backhand.presets.racket import RACKET_SCHEMA, RACKETS, load_racket, racket_parameters
 
-PRESET_DIR = Path(__file__).resolve().parents[2] / "src" / "backhand" / "parameters" / "presets" / "rackets"
+PRESET_DIR = Path(__file__).resolve().parents[2] / "src" / "backhand" / "presets" / "data" / "rackets"
 
 
 def test_the_four_rackets_are_bundled():

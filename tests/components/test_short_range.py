@@ -8,9 +8,9 @@ import pytest
 
 from backhand.components.arm import JOINTS
 from backhand.mechanics.problem import solve
-from backhand.parameters.run_defaults import defaults
 from backhand.player.strength import load_strength
 from backhand.player.strength import max_voluntary_torque as numeric_torque
+from backhand.presets.run_defaults import defaults
 from backhand.simulation.arm import fixed_elbow_problem
 
 WRIST = next(j for j in JOINTS if j.angle == "wrist_flexion")

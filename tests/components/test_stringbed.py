@@ -4,13 +4,14 @@ path against the reference path."""
 import numpy as np
 import pytest
 
-from backhand.components.stringbed import GEOMETRY, LISTING_PARTICLE, POINTS, layout, rest_length_parameter
+from backhand.components.face import GEOMETRY, LISTING_PARTICLE, POINTS, layout
+from backhand.components.stringbed import rest_length_parameter
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
 from backhand.mechanics.reference import ReferenceModel
 from backhand.models.rigs import FACTORIES, model
-from backhand.parameters.ball import friction_parameters, load_ball
-from backhand.parameters.racket import load_racket, racket_parameters
+from backhand.presets.ball import friction_parameters, load_ball
+from backhand.presets.racket import load_racket, racket_parameters
 from backhand.simulation import experiments as rigs
 
 KEYS = ("cor", "contact_time_ms", "peak_deflection_mm", "peak_force_n")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from contract import assert_refused
 
-from backhand.parameters import PRESET_ROOT
+from backhand.presets import PRESET_ROOT
 
 BUNDLED = (PRESET_ROOT / "trials" / "trial-36-motion.csv").read_text(encoding="utf-8")
 LINES = BUNDLED.splitlines()
@@ -107,7 +107,7 @@ def test_a_motion_path_that_is_no_file(command, make, says, tmp_path, capsys, wo
 
 
 def _synthetic_c3d(path):
-    from backhand.motion.capture import c3d
+    from backhand.capture import c3d
 
     t = np.arange(0, 0.2, 0.004)
     markers = {name: np.column_stack([np.sin(t + k), np.cos(t + k), t]) for k, name in enumerate(("A", "B", "C"))}

@@ -26,7 +26,7 @@ def no_computing(monkeypatch):
     for name in ("plate", "stringbed_impact", "static_load", "frame_linear_modes"):
         monkeypatch.setattr(experiments, name, reached)
     monkeypatch.setattr("backhand.simulation.trial.simulate_trial", reached)
-    monkeypatch.setattr("backhand.motion.capture.pipeline.from_c3d", reached)
+    monkeypatch.setattr("backhand.capture.pipeline.from_c3d", reached)
 
 
 def _blocker(workdir: Path) -> str:

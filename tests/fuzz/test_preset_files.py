@@ -12,12 +12,12 @@ from collections.abc import Mapping
 import pytest
 from contract import assert_refused
 
-from backhand.parameters import PRESET_ROOT, flatten
-from backhand.parameters.ball import BALL_SCHEMA
-from backhand.parameters.racket import RACKET_SCHEMA
 from backhand.player.composition import SKINFOLD_SCHEMA
 from backhand.player.measurements import SCHEMA as MEASUREMENT_SCHEMA
 from backhand.player.strength import SCHEMA as STRENGTH_SCHEMA
+from backhand.presets import PRESET_ROOT, flatten
+from backhand.presets.ball import BALL_SCHEMA
+from backhand.presets.racket import RACKET_SCHEMA
 
 # kind: (bundled file, schema, the command that reads a file of that kind)
 KINDS = {

@@ -9,10 +9,10 @@ import math
 import pytest
 from contract import assert_refused
 
-from backhand.motion.trials import load_trial
-from backhand.parameters.ball import load_ball
-from backhand.parameters.racket import load_racket
+from backhand.presets.ball import load_ball
+from backhand.presets.racket import load_racket
 from backhand.simulation.trial import trial_parameters
+from backhand.trials.trial_file import load_trial
 
 
 def _rows():

@@ -9,7 +9,7 @@ import pytest
 
 from backhand.cli import main
 from backhand.identification import frame, friction
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.simulation import experiments as rigs
 
 RACKET = "lm8-57"  # Table 5.11: mu1 0.26, mu2 0.29, mu3 0.32

@@ -10,7 +10,7 @@ import pytest
 from backhand import InputError
 from backhand.cli import main
 from backhand.identification import ball as identify
-from backhand.parameters.ball import contact_coefficients, load_ball
+from backhand.presets.ball import contact_coefficients, load_ball
 from backhand.simulation import experiments
 
 PLANTED = {"stiffness_slope_n_m_per_m_s": 1800.0, "stiffness_intercept_n_m": 12000.0,

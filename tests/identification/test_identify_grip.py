@@ -9,9 +9,9 @@ import pytest
 
 from backhand.cli import main
 from backhand.identification import grip
-from backhand.motion.reconstruct import reconstruct
 from backhand.motion.spline import JointAngleHistory
-from backhand.motion.trials import load_trial, trial_targets
+from backhand.trials.reconstruct import reconstruct
+from backhand.trials.trial_file import load_trial, trial_targets
 
 
 @pytest.fixture(scope="module")

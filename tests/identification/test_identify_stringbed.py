@@ -10,7 +10,7 @@ import pytest
 from backhand.cli import main
 from backhand.errors import InputError
 from backhand.identification import stringbed as sb
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 
 RACKET = "lm8-57"  # preset ST0 735.8 N (Table 5.20)
 PLANTED_ST0 = 820.0

@@ -11,8 +11,8 @@ from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Problem, solve
 from backhand.models import rigs
 from backhand.models.backhand import REFERENCE
-from backhand.parameters.ball import load_ball
-from backhand.parameters.racket import load_racket
+from backhand.presets.ball import load_ball
+from backhand.presets.racket import load_racket
 from backhand.simulation import arm, experiments
 from backhand.simulation import trial as sim
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from backhand import InputError
+from backhand.loads import kane
 from backhand.mechanics import cache, codegen, model
 from backhand.models.rigs import FACTORIES
-from backhand.motion import kane
 from backhand.simulation import experiments
 
 

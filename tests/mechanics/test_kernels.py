@@ -13,9 +13,10 @@ import pytest
 
 from backhand.mechanics import codegen, kernels
 from backhand.mechanics.pointers import SIGNATURES
+from backhand.models.backhand import SHIPPED
 
 
-@pytest.mark.parametrize("key", sorted(codegen.SHIPPED_MODELS))
+@pytest.mark.parametrize("key", sorted(SHIPPED))
 def test_each_kernel_equals_the_python_it_is_translated_from(key):
     source = (codegen.SHIPPED / f"{key}.py").read_text()
     python = kernels.python_functions(source)

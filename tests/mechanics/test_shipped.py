@@ -9,16 +9,16 @@ import re
 import numpy as np
 import pytest
 
+from backhand.loads import kane
 from backhand.mechanics import codegen, kernels
-from backhand.models.backhand import FACTORIES
-from backhand.motion import kane
+from backhand.models.backhand import FACTORIES, SHIPPED
 
 
 def _recorded_hash(text: str) -> str:
     return re.search(r'^SOURCE_HASH = "([0-9a-f]+)"', text, re.M).group(1)
 
 
-@pytest.mark.parametrize("key", sorted(codegen.SHIPPED_MODELS))
+@pytest.mark.parametrize("key", sorted(SHIPPED))
 def test_shipped_model_is_current(key):
     text = (codegen.SHIPPED / f"{key}.py").read_text()
     assert _recorded_hash(text) == codegen.source_hash(), "run `backhand regenerate-shipped`"
@@ -31,7 +31,7 @@ def test_shipped_kane_module_is_current():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", sorted(codegen.SHIPPED_MODELS))
+@pytest.mark.parametrize("key", sorted(SHIPPED))
 def test_regenerating_gives_the_shipped_model(key):
     shipped = (codegen.SHIPPED / f"{key}.py").read_text()
     fresh = codegen.generate_in_child(FACTORIES[key])

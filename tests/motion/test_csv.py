@@ -4,7 +4,7 @@ import pytest
 from backhand import InputError
 from backhand.motion import SIGNAL_NAMES, read_csv, write_csv
 from backhand.motion.csvfile import read_table
-from backhand.motion.trials import TRIAL_NUMBERS, load_trial
+from backhand.trials.trial_file import TRIAL_NUMBERS, load_trial
 
 
 def _table(n=20, angle_unit="deg"):

@@ -15,7 +15,7 @@ from backhand.motion.racket_in_hand import (
     listing_speeds,
     relative_point_velocity,
 )
-from backhand.motion.trials import load_trial, load_trial_file
+from backhand.trials.trial_file import load_trial, load_trial_file
 
 ORIENTATION = np.array([-2.29, -0.31, -0.6])
 U = np.array([-0.2, 3.5, 1.0])
@@ -72,7 +72,7 @@ def test_a_misshaped_vector_is_refused():
 def _user_trial(tmp_path, in_hand: str | None):
     """Trial 36's file as a user's own, its [racket_in_hand] speeds replaced by ``in_hand`` lines
     (None: left out)."""
-    folder = resources.files("backhand.parameters") / "presets" / "trials"
+    folder = resources.files("backhand.presets") / "data" / "trials"
     lines = [line for line in (folder / "trial-36.toml").read_text().splitlines()
              if not line.startswith(("handle_velocity_m_s", "angle_rates_rad_s"))]
     text = "\n".join(lines)

@@ -5,7 +5,7 @@ from importlib import resources
 
 import pytest
 
-SUBJECTS = resources.files("backhand.parameters") / "presets" / "subjects"
+SUBJECTS = resources.files("backhand.presets") / "data" / "subjects"
 
 
 def _is_leaf(value) -> bool:

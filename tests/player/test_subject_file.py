@@ -16,7 +16,7 @@ from backhand.player.measurements import load_measurements
 from backhand.player.subject_file import load_subject_files
 from backhand.simulation.setup import prepare
 
-PRESETS = Path(str(resources.files("backhand.parameters") / "presets"))
+PRESETS = Path(str(resources.files("backhand.presets") / "data"))
 
 
 def _player(tmp_path: Path, weight_n: float = 900.0, strength_scale: float | None = None) -> Path:

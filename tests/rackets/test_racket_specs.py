@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from backhand.errors import InputError
-from backhand.parameters.racket import RACKET_SCHEMA, load_racket
+from backhand.presets.racket import RACKET_SCHEMA, load_racket
 from backhand.rackets import modes
 from backhand.rackets.build import build
 from backhand.rackets.files import convert, convert_table, preset_text, read_spec_table

@@ -7,9 +7,9 @@ from PIL import Image
 
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
-from backhand.motion.trials import load_trial
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.report import animate
+from backhand.trials.trial_file import load_trial
 
 TIMES = np.array([0.0, 0.002, 0.005, 0.010])
 # Screen axes of each view, as indices into (x, y, z) of N: picked by hand, not through View.project.

@@ -12,8 +12,8 @@ SPELLING = {"m/s^2": "m/s²"}
 
 
 def test_every_model_output_has_a_label_with_the_models_unit():
+    from backhand.loads.joint_loads import COLUMNS
     from backhand.models.backhand import model
-    from backhand.motion.loads import COLUMNS
 
     checked = 0
     for key, prefixes in (("backhand-racket", ("",)), ("backhand-wobbling-mass", ("upper_arm_", "forearm_"))):

@@ -7,8 +7,8 @@ import pytest
 
 from backhand.motion.chain import chain_state_from_motion
 from backhand.motion.csvfile import write_csv
-from backhand.motion.trials import load_trial
 from backhand.simulation import trial as sim
+from backhand.trials.trial_file import load_trial
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 # Trial 36 carries the listing's racket speeds in the hand (U17..U22); tests of what the impact

@@ -9,17 +9,17 @@ import pytest
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import (
+from backhand.motion.rotations import matrix
+from backhand.motion.spline import JointAngleHistory
+from backhand.simulation import ensemble
+from backhand.trials.reconstruct import (
     GRIP_ORIENTATION_RAD,
     impact_point_offset,
     in_hand_velocity,
     racket_rotation,
     reconstruct,
 )
-from backhand.motion.rotations import matrix
-from backhand.motion.spline import JointAngleHistory
-from backhand.motion.trials import load_trial, trial_targets
-from backhand.simulation import ensemble
+from backhand.trials.trial_file import load_trial, trial_targets
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +73,7 @@ def test_every_member_meets_the_impact_constraints(trial36, members36):
 def test_every_member_keeps_the_statements(trial36, members36):
     """Checked on the member's own motion, not on the solver's report: the racket almost in line
     with the forearm 7 ms after impact (6.3.4), the wrist extending before impact (2.2.7)."""
-    from backhand.motion.constraints import Constraints, in_line_angle
+    from backhand.trials.constraints import Constraints, in_line_angle
 
     c, slack = Constraints(), ensemble.ACCEPT_EXCESS
     params = ChainParameters.listing()

@@ -5,11 +5,11 @@ particle."""
 import numpy as np
 import pytest
 
-from backhand.components.stringbed import GEOMETRY, POINTS, node_position
+from backhand.components import face
+from backhand.components.face import GEOMETRY, POINTS, node_position
 from backhand.errors import InputError
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.simulation import experiments as rigs
-from backhand.simulation import face
 from backhand.simulation.trial import prepare, simulate
 
 

@@ -12,10 +12,10 @@ import pytest
 from backhand.motion import rotations
 from backhand.motion.chain import chain_state_from_motion
 from backhand.motion.racket_in_hand import relative_point_velocity
-from backhand.motion.trials import load_trial
-from backhand.parameters import parse_assignments
+from backhand.presets import parse_assignments
 from backhand.simulation import racket_group
 from backhand.simulation import trial as sim
+from backhand.trials.trial_file import load_trial
 
 AT_REST = {"racket_in_hand.handle_velocity_m_s": [0.0, 0.0, 0.0], "racket_in_hand.angle_rates_rad_s": [0.0, 0.0, 0.0]}
 # The listing's INPUT block (Appendix 1): U17..U19 (m/s) and U20..U22 (rad/s), the other reading.
@@ -53,7 +53,7 @@ def test_trial_36_starts_at_rest_in_the_hand_and_documents_the_listings_speeds(t
         source = trial36.sources[path]
         assert "at rest" in source and "decisions.md" in source and "KT = KH = KTORE = 0" in source
     # the trial file names the other reading as the exact --set overrides, and they give the listing's numbers
-    text = (resources.files("backhand.parameters") / "presets" / "trials" / "trial-36.toml").read_text()
+    text = (resources.files("backhand.presets") / "data" / "trials" / "trial-36.toml").read_text()
     documented = re.findall(r"--set '([^']+)'", text)
     assert parse_assignments(documented) == LISTING
     setup = sim.prepare(trial36, end_ms=1.0, overrides=parse_assignments(documented))

@@ -11,12 +11,12 @@ import pytest
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters
 from backhand.motion.columns import INDEX
-from backhand.motion.reconstruct import impact_point_offset
-from backhand.motion.trials import trial_targets
-from backhand.parameters.players import level_values
+from backhand.presets.players import level_values
 from backhand.simulation import preparation
 from backhand.simulation import trial as sim
 from backhand.simulation.racket_group import racket_parameter_values
+from backhand.trials.reconstruct import impact_point_offset
+from backhand.trials.trial_file import trial_targets
 
 
 def test_the_preparation_rises_from_its_baseline_at_onset_to_its_level():

@@ -10,8 +10,8 @@ import pytest
 
 from backhand.components.arm import JOINTS
 from backhand.errors import InputError
+from backhand.loads.newton_euler import joint_reactions
 from backhand.motion.columns import INDEX
-from backhand.motion.newton_euler import joint_reactions
 from backhand.player.strength import load_strength
 from backhand.simulation import arm
 from backhand.simulation import trial as sim

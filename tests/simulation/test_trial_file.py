@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from backhand.errors import InputError
-from backhand.motion.trials import load_trial, load_trial_file
 from backhand.simulation import trial as sim
+from backhand.trials.trial_file import load_trial, load_trial_file
 
 
 def _user_trial(tmp_path, motion_line='file = "motion/my-36.csv"'):
-    folder = resources.files("backhand.parameters") / "presets" / "trials"
+    folder = resources.files("backhand.presets") / "data" / "trials"
     text = (folder / "trial-36.toml").read_text()
     (tmp_path / "motion").mkdir(exist_ok=True)
     shutil.copy(str(folder / "trial-36-motion.csv"), tmp_path / "motion" / "my-36.csv")
@@ -44,6 +44,6 @@ def test_a_trial_file_without_its_motion_is_refused(tmp_path):
     with pytest.raises(InputError, match="motion.file"):
         load_trial_file(_user_trial(tmp_path, 'file = "missing.csv"'))
     plain = tmp_path / "no-motion.toml"
-    plain.write_text((resources.files("backhand.parameters") / "presets" / "trials" / "trial-36.toml").read_text())
+    plain.write_text((resources.files("backhand.presets") / "data" / "trials" / "trial-36.toml").read_text())
     with pytest.raises(InputError, match="motion.file"):
         load_trial_file(plain)

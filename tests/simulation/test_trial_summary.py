@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from backhand.motion.strength_check import AXES
+from backhand.loads.strength_check import AXES
 from backhand.simulation import trial as sim
 
 

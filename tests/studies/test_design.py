@@ -157,7 +157,7 @@ def test_the_command_writes_its_files_and_one_strict_json_object(tmp_path, capsy
     """`backhand design racket --json` (one generation): one strict JSON object with the contract's
     keys; specs.toml builds by `racket from-specs --from`, racket.toml loads as `--racket`."""
     from backhand.cli import main
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     out = tmp_path / "design"
     status = main(["design", "racket", "--trial", "36", "--objective", "mpst_nm", "--min-ball-speed", "30", "--out",

@@ -10,9 +10,9 @@ pytest.importorskip("xarray")
 pytest.importorskip("netCDF4")
 
 from backhand.errors import InputError  # noqa: E402
-from backhand.motion.trials import load_trial  # noqa: E402
 from backhand.simulation.trial import prepare, simulate  # noqa: E402
 from backhand.studies import session  # noqa: E402
+from backhand.trials.trial_file import load_trial  # noqa: E402
 
 
 def test_bundled_levels_carry_a_source_for_every_value():

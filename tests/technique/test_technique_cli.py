@@ -6,9 +6,9 @@ import json
 import pytest
 
 from backhand.cli import main
-from backhand.motion.trials import load_trial_file
 from backhand.simulation.setup import prepare
 from backhand.simulation.trial import simulate
+from backhand.trials.trial_file import load_trial_file
 
 
 def _json(capsys, argv):

@@ -30,7 +30,7 @@ PLANT_SCALE = {"initial_tension_n": 1.12, "centre_main_stiffness_n_m": 1.3, "cen
 
 def stringbed_twin(racket: str = "lm8-57", noise: float = 0.01, seed: int = 0) -> tuple[pd.DataFrame, dict]:
     """Noisy CORs of a planted stringbed and the planted values (racket preset paths)."""
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     preset = load_racket(racket)
     planted = {f"stringbed.{k}": preset[f"stringbed.{k}"] * s for k, s in PLANT_SCALE.items()}

@@ -7,8 +7,8 @@ import time
 
 import numpy as np
 
+from backhand.loads.joint_loads import joint_loads
 from backhand.motion.chain import chain_state
-from backhand.motion.loads import joint_loads
 from backhand.rackets.build import build
 from backhand.rackets.specs import read_specs
 

@@ -209,8 +209,8 @@ def reconstruction_benchmark() -> dict:
     """The constrained reconstruction of trial 36 (docs/trials.md, step 6) with its batched
     Jacobian against scipy's own forward differences, one run each, side by side: wall times,
     the speed-up and how far apart the two solutions' impact angles and rates end."""
-    from backhand.motion.reconstruct import reconstruct
-    from backhand.motion.trials import load_trial, trial_targets
+    from backhand.trials.reconstruct import reconstruct
+    from backhand.trials.trial_file import load_trial, trial_targets
 
     targets = trial_targets(load_trial(TRIAL, with_motion=False))
     runs = {}

@@ -55,7 +55,7 @@ def _animate(args) -> int:
         if args.trial is None and args.trial_file is None:
             raise InputError("--trial", "no trial given",
                              "give --trial N, --trial-file FILE.toml, or --from DIR to draw a written run")
-        from backhand.parameters import parse_assignments
+        from backhand.presets import parse_assignments
         from backhand.simulation.trial import prepare, simulate
 
         trial = checks.load_trial_arg(args)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from backhand.errors import InputError
-from backhand.parameters.run_defaults import SPECS
+from backhand.presets.run_defaults import SPECS
 
 SEED_MAX = 2**32 - 1  # numpy's seed range
 
@@ -61,7 +61,7 @@ def trial_arguments(parser, default: str | None = None, required: bool = False, 
 
 def load_trial_arg(args, with_motion: bool = True):
     """The trial ``--trial``/``--trial-file`` name (the command's default trial when neither is given)."""
-    from backhand.motion.trials import load_trial, load_trial_file
+    from backhand.trials.trial_file import load_trial, load_trial_file
 
     if getattr(args, "trial_file", None):
         return load_trial_file(args.trial_file, with_motion=with_motion)

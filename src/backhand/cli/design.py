@@ -66,7 +66,7 @@ def _numbers(args) -> None:
 
 
 def _task(args, trial):
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.studies.design import evaluate, space
 
     arm = checks.arm(args.arm)["options.arm"]
@@ -152,7 +152,7 @@ def _write(report: dict, folder) -> None:
 
 def spec_sheet(report: dict) -> str:
     """The best design as a spec sheet for ``backhand racket from-specs --from``."""
-    from backhand.motion.trials import toml_value
+    from backhand.trials.trial_file import toml_value
 
     best, task = report["best"], report["task"]
     where = f"trial {task['trial'] or task['trial_file']}, {task['arm']} arm" + (

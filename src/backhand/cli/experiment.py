@@ -17,8 +17,7 @@ def _point_arg(parser):
 
 def _impact(args):
     """The struck place: ``--point`` (default the centre) or ``--impact-mm`` on this racket."""
-    from backhand.components.stringbed import parse_point
-    from backhand.simulation.face import parse_impact_mm
+    from backhand.components.face import parse_impact_mm, parse_point
 
     if args.impact_mm is None:
         return parse_point(args.point or "0,0")
@@ -35,7 +34,7 @@ def _set_arg(parser):
 
 
 def _overrides(args) -> dict:
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
 
     return parse_assignments(args.set)
 
@@ -43,7 +42,7 @@ def _overrides(args) -> dict:
 def _check_racket(args) -> None:
     """``--racket`` and ``--set``'s racket values checked as the experiment will check them, but before
     it imports its models (sympy, pandas): a bad name or value is refused at once."""
-    from backhand.parameters.racket import load_racket, split_overrides
+    from backhand.presets.racket import load_racket, split_overrides
 
     load_racket(args.racket, split_overrides(_overrides(args))[0])
 
@@ -173,7 +172,7 @@ def _static(args) -> int:
 def _frame_modes(args) -> int:
     _destinations(args)
     _check_racket(args)
-    from backhand.parameters.racket import load_racket, split_overrides
+    from backhand.presets.racket import load_racket, split_overrides
     from backhand.simulation import experiments as rigs
 
     overrides = _overrides(args)

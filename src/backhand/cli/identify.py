@@ -135,7 +135,7 @@ def _stringbed(args) -> int:
 
 def _write_racket(args, procedure: str, data: str, parameters: dict, score: str) -> str:
     from backhand.identification.presets import write_preset
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     base = load_racket(args.racket)
     path = _preset_path(args, f"{base.name}-{procedure}")
@@ -188,7 +188,7 @@ def _ball(args) -> int:
     from backhand.cli.output import emit
     from backhand.identification import ball
     from backhand.identification.presets import write_preset
-    from backhand.parameters.ball import load_ball
+    from backhand.presets.ball import load_ball
 
     traces = ball.read_traces(args.traces)
     fit = ball.identify_ball(traces, args.ball, method=args.method, seed=args.seed,
@@ -216,7 +216,7 @@ def _evaluate(args) -> int:
     from backhand.cli.output import emit
     from backhand.errors import InputError
     from backhand.identification.data import read_performance
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.simulation.s_mod_score import s_mod
     from backhand.simulation.trial import simulate_trial
 

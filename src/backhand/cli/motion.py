@@ -78,8 +78,8 @@ def _c3d_destinations(args) -> dict[str, Path]:
 
 
 def _from_c3d(args) -> int:
+    from backhand.capture import impact, opensim, pipeline
     from backhand.cli.destinations import Staged
-    from backhand.motion.capture import impact, opensim, pipeline
 
     paths = _c3d_destinations(args)
     measured = _measured(args)
@@ -120,7 +120,7 @@ def _from_c3d(args) -> int:
             written["trc"] = args.trc
     result = {**cap.summary(), "written": written}
     if args.trial_file:
-        from backhand.motion.trials import load_trial_file
+        from backhand.trials.trial_file import load_trial_file
 
         own = load_trial_file(paths["--trial-file"], with_motion=False)
         if own.borrowed:
@@ -175,7 +175,7 @@ def _measured(args) -> dict:
     """The values the user measured, checked before the capture is read."""
     import math
 
-    from backhand.motion.trials import IMPACT_POINTS
+    from backhand.trials.trial_file import IMPACT_POINTS
 
     for a, b in (("ball_speed_in_m_s", "ball_velocity_in_m_s"), ("ball_speed_out_m_s", "ball_velocity_out_m_s")):
         if getattr(args, a) is not None and getattr(args, b) is not None:
@@ -195,7 +195,7 @@ def _measured(args) -> dict:
     measured["ball_velocity_out_m_s"] = _vector("--ball-velocity-out-m-s", args.ball_velocity_out_m_s)
     measured["impact_point"] = args.impact_point.replace(" ", "") if args.impact_point else None
     if args.racket is not None:
-        from backhand.parameters.racket import load_racket
+        from backhand.presets.racket import load_racket
 
         measured["racket"] = load_racket(args.racket).name if args.racket.endswith(".toml") else args.racket
         load_racket(args.racket)  # a preset that exists
@@ -218,8 +218,8 @@ def _player_file(subject: str | None) -> str | None:
 def _borrowed_text(trial) -> str:
     """What a written trial file borrowed from its template, and only the options that would
     replace what is still borrowed (a measured speed along the template's direction says so)."""
-    from backhand.motion.capture.pipeline import MEASURED_OPTIONS
-    from backhand.motion.trials import BORROWED_DIRECTION
+    from backhand.capture.pipeline import MEASURED_OPTIONS
+    from backhand.trials.trial_file import BORROWED_DIRECTION
 
     direction_only = [p for p in trial.borrowed if BORROWED_DIRECTION in trial.sources.get(p, "")]
     groups: dict[str, list[str]] = {}

@@ -15,8 +15,8 @@ def register(subparsers) -> None:
 
 
 def _parameters(args) -> int:
-    from backhand.parameters.ball import load_ball
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.ball import load_ball
+    from backhand.presets.racket import load_racket
     from backhand.simulation.setup import player_rows
     from backhand.simulation.trial import trial_parameters
 

@@ -13,7 +13,7 @@ def register(subparsers) -> None:
 
 
 def _presets(args) -> int:
-    from backhand.parameters import PRESET_ROOT, bundled_names
+    from backhand.presets import PRESET_ROOT, bundled_names
 
     if args.show:
         return _show(args)
@@ -25,7 +25,7 @@ def _presets(args) -> int:
 
 def _show(args) -> int:
     from backhand.errors import InputError
-    from backhand.parameters import PRESET_ROOT, bundled_names, read_flat
+    from backhand.presets import PRESET_ROOT, bundled_names, read_flat
 
     kind, _, name = args.show.partition("/")
     kinds = sorted(p.name for p in PRESET_ROOT.iterdir() if p.is_dir() and bundled_names(p.name))
@@ -33,12 +33,12 @@ def _show(args) -> int:
         raise InputError("--show", f"{args.show!r} is not KIND/NAME of a bundled preset",
                          f"kinds: {', '.join(kinds)}; e.g. rackets/lm8-57")
     if kind == "rackets":
-        from backhand.parameters.racket import load_racket
+        from backhand.presets.racket import load_racket
 
         preset = load_racket(name)
         values, sources, description = preset.values, preset.sources, preset.description
     elif kind == "balls":
-        from backhand.parameters.ball import load_ball
+        from backhand.presets.ball import load_ball
 
         preset = load_ball(name)
         values, sources, description = preset.values, preset.sources, preset.description

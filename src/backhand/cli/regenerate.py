@@ -16,18 +16,17 @@ def register(subparsers) -> None:
 
 
 def regenerate() -> dict[str, int]:
-    import importlib
     from concurrent.futures import ThreadPoolExecutor
 
+    from backhand.loads import kane
     from backhand.mechanics import codegen
-    from backhand.motion import kane
+    from backhand.models.backhand import FACTORIES, SHIPPED
 
     codegen.SHIPPED.mkdir(exist_ok=True)
     written = {}
     # Each model is derived in a child process of its own: two at a time.
     with ThreadPoolExecutor(max_workers=2) as pool:
-        sources = {key: pool.submit(codegen.generate_in_child, importlib.import_module(registry).FACTORIES[key])
-                   for key, registry in codegen.SHIPPED_MODELS.items()}
+        sources = {key: pool.submit(codegen.generate_in_child, FACTORIES[key]) for key in SHIPPED}
         for key, job in sources.items():
             source = job.result()
             (codegen.SHIPPED / f"{key}.py").write_text(source)

@@ -67,7 +67,7 @@ def summary_lines(summary: dict, thesis: dict | None) -> list[str]:
 def _simulate(args) -> int:
     from backhand.cli.destinations import check_folder
     from backhand.errors import InputError
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.simulation.setup import prepare
 
     for name in ("rtol", "atol"):

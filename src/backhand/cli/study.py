@@ -177,14 +177,14 @@ def _study_trial(args):
 
     if args.trial_file:
         return checks.load_trial_arg(args)
-    from backhand.motion.trials import load_trial
+    from backhand.trials.trial_file import load_trial
 
     return load_trial(impact_location.check_trial(args.trial if args.trial is not None else args.trial_default))
 
 
 def _impact_location(args) -> int:
     from backhand.cli.destinations import Staged, check_file
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.studies import impact_location
 
     arm = checks.arm(args.arm)
@@ -221,7 +221,7 @@ def _impact_location(args) -> int:
 
 def _rackets(args) -> int:
     from backhand.cli.destinations import Staged, check_file
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.studies import rackets
 
     names = rackets.check_rackets(_list("--rackets", args.rackets))

@@ -12,11 +12,11 @@ import math
 from dataclasses import asdict
 
 from backhand.cli.output import emit
-from backhand.parameters import Spec
 from backhand.player.composition import body_composition, load_skinfolds
 from backhand.player.inertia import SHOULDER_OFFSET_M, GripGeometry, SegmentInertia, segment_inertia
 from backhand.player.measurements import load_measurements
 from backhand.player.strength import MOVEMENTS, load_strength, max_voluntary_torque, movement_key
+from backhand.presets import Spec
 
 _SEGMENTS = ("upper_arm", "forearm", "hand")
 

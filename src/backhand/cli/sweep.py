@@ -103,7 +103,7 @@ def _session(args) -> int:
 
         raise InputError("--players", "no player given", "give e.g. recreational,elite")
     if args.hold:
-        from backhand.parameters.players import canonical
+        from backhand.presets.players import canonical
 
         canonical(args.hold, "--hold")  # refused before any work
     arm = checks.arm(args.arm).get("options.arm", "angle-driven")

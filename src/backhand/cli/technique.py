@@ -54,7 +54,7 @@ def register(subparsers) -> None:
 
 
 def _base(args):
-    from backhand.parameters import parse_assignments
+    from backhand.presets import parse_assignments
     from backhand.simulation.setup import prepare
 
     trial = checks.load_trial_arg(args)

@@ -117,7 +117,7 @@ def add_stringbed_contact(asm: Assembly, ball: BallHandle, strings, normal: me.V
     work done through each speed is the weighted sum of what the shares at the particles would do
     (the weights sum to one), and Kane's method projects one force instead of nine (the
     reference formulation's)."""
-    from backhand.components.stringbed import POINTS
+    from backhand.components.face import POINTS
 
     weights = {point: asm.param(f"ball.target.{point[0]}_{point[1]}") for point in POINTS}
     struck = strings.blend(asm, weights)

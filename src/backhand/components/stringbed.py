@@ -7,13 +7,8 @@ each other and to the head by 24 linear springs with an initial tension (Eq. 3.2
 
 No string damping, as in the thesis (strings return about 95 % of the energy, Brody 1995).
 
-Points are named ``(row, column)`` with row -1 nearest the throat and +1 nearest the tip,
-column along F1; ``(0, 0)`` is the geometric stringbed centre. The listing's particle and
-frame-point numbers, used only in this mapping, are:
-
-    row +1 (tip):     P47 P48 P49        frame points P33..P37 around the tip
-    row  0:           P44 P45 P46        frame points P32 (column +1), P38 (column -1)
-    row -1 (throat):  P41 P42 P43        frame points P29 (pin), P30, P31, P39, P40
+The points, their names and places on the head are the face's geometry
+(:mod:`backhand.components.face`).
 
 Stiffness pattern (listing): KS1 centre main string, KS2 centre cross string, KS3 side mains,
 KS4 side crosses; K5..K10 scale the springs that reach the frame: K5 side crosses, K6 centre
@@ -28,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from backhand.components.face import GEOMETRY, LISTING_PARTICLE, POINT_NAMES, POINTS, layout
 from backhand.errors import InputError
 
 if TYPE_CHECKING:
@@ -36,28 +32,14 @@ if TYPE_CHECKING:
 
     from backhand.mechanics.assembly import Assembly
 
-# sympy is imported by the functions that build the model: the layout and the checks below serve a
-# racket preset's validation (backhand.parameters.racket), which the command line runs before any model.
+# sympy is imported by the functions that build the model: the checks below serve a racket preset's
+# validation (backhand.presets.racket), which the command line runs before any model.
 
-POINTS = [(r, c) for r in (-1, 0, 1) for c in (-1, 0, 1)]
-LISTING_PARTICLE = {point: 45 + 3 * point[0] + point[1] for point in POINTS}  # (0,0) -> P45
 BASE_STIFFNESS = {"KS1": "centre_main_stiffness_n_m", "KS2": "centre_cross_stiffness_n_m",
                   "KS3": "side_main_stiffness_n_m", "KS4": "side_cross_stiffness_n_m"}
 FRAME_FACTOR = {"K5": "side_cross_frame_factor", "K6": "centre_cross_frame_factor",
                 "K7": "centre_main_throat_factor", "K8": "centre_main_tip_factor",
                 "K9": "side_main_throat_factor", "K10": "side_main_tip_factor"}
-
-# Points by role, the listing's numbers only in this table: string particles by (row, column);
-# frame anchors by where they hold the strings (throat and tip ends of the three mains by
-# column, side ends of the three crosses by row and side).
-POINT_NAMES = {
-    29: "throat_anchor_0", 30: "throat_anchor_1", 40: "throat_anchor_-1",
-    31: "side_anchor_-1_1", 39: "side_anchor_-1_-1", 32: "side_anchor_0_1", 38: "side_anchor_0_-1",
-    33: "side_anchor_1_1", 37: "side_anchor_1_-1",
-    34: "tip_anchor_1", 36: "tip_anchor_-1", 35: "tip_anchor_0",
-    **{n: f"node_{r}_{c}" for (r, c), n in LISTING_PARTICLE.items()},
-}
-
 
 def layout_parameter(n: int, axis: str) -> str:
     """Run-time parameter of a point's place on the head (``axis`` lateral or along)."""
@@ -81,34 +63,6 @@ SPRINGS = (
 # The listing writes this one spring's pre-tension ST0/KS4*K5 where its siblings have
 # ST0/(KS*K): by operator precedence its initial tension is K5^2 * ST0 (docs/decisions.md).
 LISTING_PRECEDENCE_SPRING = (31, 43)
-
-GEOMETRY = ("throat_anchor_offset_m", "throat_string_length_m", "main_spacing_m", "side_cross_length_m",
-            "side_anchor_step_m", "row1_to_row2_m", "row2_to_row3_m", "tip_side_anchor_step_m",
-            "tip_side_cross_length_m", "tip_string_length_m", "tip_anchor_offset_m")
-
-
-def layout(geometry: dict[str, float]) -> dict[int, tuple[float, float]]:
-    """(lateral, longitudinal) positions in F, from the pin, of the listing's points 29..49."""
-    g = {name: geometry[name] for name in GEOMETRY}
-    x_main, z1 = g["main_spacing_m"], g["throat_anchor_offset_m"] + g["throat_string_length_m"]
-    z2, z3 = z1 + g["row1_to_row2_m"], z1 + g["row1_to_row2_m"] + g["row2_to_row3_m"]
-    pos = {particle: (c * x_main, (z1, z2, z3)[r + 1]) for (r, c), particle in LISTING_PARTICLE.items()}
-    pos[29] = (0.0, 0.0)
-    pos[30] = (x_main, g["throat_anchor_offset_m"])
-    pos[31] = (x_main + g["side_cross_length_m"], z1)
-    pos[32] = (pos[31][0] + g["side_anchor_step_m"], z2)
-    pos[33] = (pos[32][0] - g["tip_side_anchor_step_m"], z3)
-    pos[34] = (pos[33][0] - g["tip_side_cross_length_m"], z3 + g["tip_string_length_m"])
-    pos[35] = (0.0, pos[34][1] + g["tip_anchor_offset_m"])
-    for right, left in ((30, 40), (31, 39), (32, 38), (33, 37), (34, 36)):
-        pos[left] = (-pos[right][0], pos[right][1])
-    return pos
-
-
-def node_position(geometry: dict[str, float], point: tuple[int, int]) -> tuple[float, float]:
-    """(lateral, longitudinal) position in F, from the pin, of the string particle at ``point``."""
-    return layout(geometry)[LISTING_PARTICLE[point]]
-
 
 def check_geometry(geometry: dict[str, float]) -> None:
     pos = layout(geometry)
@@ -233,23 +187,3 @@ def stringbed_parameters(racket, variant: str = "equation") -> dict[str, float]:
     for r, c in POINTS:
         out[f"racket.stringbed.node_load_n.{r}_{c}"] = 0.0
     return out
-
-
-def parse_point(text: str) -> tuple[int, int]:
-    """``R,C`` (each -1, 0 or 1) or ``centre`` to a stringbed point."""
-    if text.strip().lower() in ("centre", "center"):
-        return (0, 0)
-    try:
-        r, c = (int(part) for part in text.split(","))
-    except ValueError:
-        raise InputError("--point", f"cannot read {text!r}", "give R,C with R and C in -1, 0, 1, or 'centre'") from None
-    if r not in (-1, 0, 1) or c not in (-1, 0, 1):
-        raise InputError("--point", f"{text!r} is not a stringbed point",
-                         "R (row, -1 throat to +1 tip) and C (column) must each be -1, 0 or 1")
-    return (r, c)
-
-
-def friction_region(point: tuple[int, int]) -> str:
-    """Fig. 3.6 regions, read from the listing's KF1 (P45), KF2 (P46, P48), KF3 (P49)."""
-    edges = sum(1 for v in point if v != 0)
-    return ("centre", "edge", "corner")[edges]

@@ -1,7 +1,7 @@
 """Kane joint loads of the prescribed chain, by backhand 0.1.0. Do not edit."""
 import numpy
 
-SOURCE_HASH = "981e56e8c08f9722"
+SOURCE_HASH = "751ca33cda9c97cc"
 ARGUMENTS = ['FIXX', 'FIXY', 'FIXZ', 'ANA3', 'ANA2', 'ANA1', 'AAB3', 'AAB2', 'AAB1', 'ABC3', 'ABC2', 'ABC1', 'ACD3', 'ACD2', 'FIXX_D', 'FIXY_D', 'FIXZ_D', 'ANA3_D', 'ANA2_D', 'ANA1_D', 'AAB3_D', 'AAB2_D', 'AAB1_D', 'ABC3_D', 'ABC2_D', 'ABC1_D', 'ACD3_D', 'ACD2_D', 'FIXX_DD', 'FIXY_DD', 'FIXZ_DD', 'ANA3_DD', 'ANA2_DD', 'ANA1_DD', 'AAB3_DD', 'AAB2_DD', 'AAB1_DD', 'ABC3_DD', 'ABC2_DD', 'ABC1_DD', 'ACD3_DD', 'ACD2_DD', 'MB', 'MC', 'MD', 'IB1', 'IB2', 'IB3', 'IC1', 'IC2', 'IC3', 'ID1', 'ID2', 'ID3', 'L2', 'L3', 'L4', 'L6', 'L7', 'L9', 'L35', 'G', 'FBX', 'FBY', 'FBZ', 'RB1', 'RB2', 'RB3', 'TBX', 'TBY', 'TBZ', 'FCX', 'FCY', 'FCZ', 'RC1', 'RC2', 'RC3', 'TCX', 'TCY', 'TCZ', 'FDX', 'FDY', 'FDZ', 'RD1', 'RD2', 'RD3', 'TDX', 'TDY', 'TDZ']
 OUTPUTS = ['FEX', 'FEY', 'FEZ', 'FWX', 'FWY', 'FWZ', 'TORB1', 'TORB2', 'TORB3', 'TORC1', 'TORC2', 'TORC3', 'TORD2', 'TORD3']
 

@@ -23,7 +23,7 @@ from backhand.errors import InputError
 from backhand.identification.data import read_table
 from backhand.identification.optimise import FreeParameter, Objective, Result, fingerprint, optimise
 from backhand.mechanics.problem import SolveError, solve_batch
-from backhand.parameters.ball import contact_coefficients, load_ball
+from backhand.presets.ball import contact_coefficients, load_ball
 from backhand.simulation import experiments
 
 COLUMNS = ["speed_in_m_s", "time_s", "force_n"]

@@ -94,7 +94,7 @@ def identify_frame(racket: str, plane: str, time_s, acceleration_m_s2, *, method
     from concurrent.futures import ThreadPoolExecutor
 
     from backhand.identification.optimise import FreeParameter, Objective, fingerprint, optimise
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     if plane not in PLANES:
         raise InputError("--plane", f"unknown plane {plane!r}", "choose out or in")

@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from backhand.components.stringbed import friction_region
+from backhand.components.face import friction_region
 from backhand.errors import InputError
 from backhand.identification.data import points_of, read_table
 from backhand.identification.optimise import FreeParameter, Objective, Result, fingerprint, optimise
 from backhand.identification.stringbed import solve_all
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.simulation import experiments as rigs
 
 COLUMNS = ["row", "column", "speed_in_m_s", "angle_in_deg", "rebound_deg"]

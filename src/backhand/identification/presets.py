@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from backhand.errors import InputError
-from backhand.parameters import Preset
+from backhand.presets import Preset
 
 
 def _toml_value(value) -> str:

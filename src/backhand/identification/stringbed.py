@@ -32,7 +32,7 @@ from backhand.errors import InputError
 from backhand.identification.data import points_of, read_table
 from backhand.identification.optimise import FreeParameter, Objective, Result, SASettings, fingerprint, optimise
 from backhand.mechanics.problem import SolveError, solve
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.simulation import experiments as rigs
 
 COR_COLUMNS = ["row", "column", "speed_in_m_s", "cor"]

@@ -52,11 +52,6 @@ def source_hash() -> str:
     return cache.source_digest(MODEL_SOURCES, CODEGEN_VERSION)
 
 
-# The distal arm comes first: it takes longest to derive (about four minutes).
-SHIPPED_MODELS = {"backhand-distal-arm": "backhand.models.backhand", "backhand-racket": "backhand.models.backhand",
-                  "backhand-wobbling-mass": "backhand.models.backhand"}
-
-
 def shipped_source(assembly_key: str) -> str | None:
     """The generated source shipped with the package for this model, if it was generated from
     today's model source (its SOURCE_HASH line says); else None."""

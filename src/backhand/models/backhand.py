@@ -99,6 +99,10 @@ FACTORIES |= {distal_arm_key(free): partial(distal_arm, free)
 FACTORIES |= {formulation_key(key, "reference"): partial(factory, formulation="reference")
               for key, factory in list(FACTORIES.items()) if key != "backhand-wobbling-mass"}
 
+# The models shipped as generated source (``backhand regenerate-shipped``). The distal arm comes
+# first: it takes longest to derive (about four minutes).
+SHIPPED = ("backhand-distal-arm", "backhand-racket", "backhand-wobbling-mass")
+
 
 def model(key: str) -> Model:
     return compile_assembly(key, FACTORIES[key])

@@ -1,15 +1,16 @@
-"""Joint-angle time histories and the prescribed (angle-driven) chain thorax - upper arm - forearm - hand.
+"""Joint-angle time histories and the kinematics of the prescribed (angle-driven) chain thorax -
+upper arm - forearm - hand.
 
 * :mod:`~backhand.motion.csvfile`: the joint-angle CSV format (docs/motion.md);
+* :mod:`~backhand.motion.columns`: the fourteen joint inputs in their one order;
 * :mod:`~backhand.motion.spline`: quintic smoothing splines, :class:`JointAngleHistory`;
+* :mod:`~backhand.motion.rotations`: body-fixed 3-2-1 rotations over time;
 * :mod:`~backhand.motion.chain`: the chain's kinematics, :func:`chain_state`;
-* :mod:`~backhand.motion.loads`: net joint torques and internal joint forces, :func:`joint_loads`
-  (Kane's method with auxiliary speeds, checked by Newton-Euler);
-* :mod:`~backhand.motion.trials`: the six bundled, RECONSTRUCTED trials, :func:`load_trial`.
+* :mod:`~backhand.motion.racket_in_hand`: how the racket moves in the hand at impact.
 
-The names below are imported on first use (PEP 562), not with the package: a submodule such as
-``backhand.motion.trials`` is then loaded without pandas, scipy or sympy, so that the command line
-refuses a bad trial number before paying for them.
+The loads on the chain are :mod:`backhand.loads`; the trials that drive it, :mod:`backhand.trials`.
+The names below are imported on first use (PEP 562), not with the package, so that a submodule
+loads without scipy or sympy.
 """
 
 import importlib
@@ -20,10 +21,7 @@ _LAZY = {
                                          "chain_state", "chain_state_from_motion")},
     "SIGNAL_NAMES": ("columns", "SIGNAL_NAMES"), "SIGNALS": ("columns", "SIGNALS"),
     **{name: ("csvfile", name) for name in ("MotionTable", "read_csv", "write_csv")},
-    **{name: ("external", name) for name in ("Couple", "ExternalLoads", "PointForce")},
-    "JOINT_LOAD_COLUMNS": ("loads", "COLUMNS"), "joint_loads": ("loads", "joint_loads"),
     "JointAngleHistory": ("spline", "JointAngleHistory"),
-    **{name: ("trials", name) for name in ("TRIAL_NUMBERS", "GripParameters", "Trial", "load_trial")},
 }
 
 __all__ = list(_LAZY)

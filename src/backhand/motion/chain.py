@@ -82,14 +82,14 @@ class ChainParameters:
     @classmethod
     def listing(cls, **changes: float) -> ChainParameters:
         """The listing's chain (``chain.*`` of the bundled defaults), with ``changes``."""
-        from backhand.parameters.run_defaults import defaults
+        from backhand.presets.run_defaults import defaults
 
         return cls(**(defaults().section("chain") | changes))
 
     @staticmethod
     def listing_names() -> dict[str, str]:
         """Field name -> the listing's symbol."""
-        from backhand.parameters.listing import CHAIN
+        from backhand.presets.listing import CHAIN
 
         return {path.removeprefix("chain."): symbol for path, symbol in CHAIN.items()}
 

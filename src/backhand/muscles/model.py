@@ -14,9 +14,9 @@ import numpy as np
 
 from backhand.errors import InputError
 from backhand.muscles.paths import COORDINATES, PolynomialPath, constant_arm_path, design, exponents
-from backhand.parameters import PRESET_ROOT, Preset, load
-from backhand.parameters.parameter_set import Parameter, ParameterSet
-from backhand.parameters.spec import Schema, Spec
+from backhand.presets import PRESET_ROOT, Preset, load
+from backhand.presets.parameter_set import Parameter, ParameterSet
+from backhand.presets.spec import Schema, Spec
 
 BUNDLED = "forearm"
 GROUPS = ("extensors", "flexors", "pronators", "supinators", "elbow_flexors")

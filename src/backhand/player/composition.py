@@ -21,9 +21,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, load
 from backhand.player.inertia import SegmentInertia, segment_inertia
 from backhand.player.measurements import AGE_SPEC
+from backhand.presets import Schema, Spec, load
 
 SKINFOLD_SITES = ("chest", "midaxillary", "triceps", "subscapular", "abdomen", "suprailiac", "thigh")
 DEFAULT_SKINFOLDS = "glynn-2007-skinfolds"

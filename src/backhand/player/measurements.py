@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, in_file, load
+from backhand.presets import Schema, Spec, in_file, load
 
 STANDARD_GRAVITY = 9.81  # m/s^2, as in the thesis's listing (G = -9.81)
 DEFAULT_SUBJECT = "glynn-2007"

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.parameters import Schema, Spec, in_file, load
+from backhand.presets import Schema, Spec, in_file, load
 
 ECCENTRIC_SLOPE_RATIO = 4.3  # Yeadon, King & Wilson (2006)
 DEFAULT_PRESET = "glynn-2007"

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from backhand.components.stringbed import BASE_STIFFNESS, FRAME_FACTOR, GEOMETRY
+from backhand.components.face import GEOMETRY
+from backhand.components.stringbed import BASE_STIFFNESS, FRAME_FACTOR
 from backhand.errors import InputError
 from backhand.rackets import modes
 from backhand.rackets.rules import Rules, named_rules
@@ -180,7 +181,7 @@ def _moments(parts: list[_Share], masses: np.ndarray, b2: float) -> tuple[float,
 def build(sheet: SpecSheet, *, reference=None, rules: str | Rules | None = None) -> Built:
     """The preset values, sources, estimated paths and checks for one spec sheet, by ``rules``
     (:func:`named_rules`: the TWU calibration by default)."""
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     reference = reference or load_racket("lm8-57")
     rules = named_rules(rules)

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from backhand.errors import InputError
-from backhand.parameters import Preset
+from backhand.presets import Preset
 from backhand.rackets.build import Built, build
 from backhand.rackets.specs import FIELDS, SpecSheet, read_specs
 
@@ -54,7 +54,7 @@ def specs_summary(sheet: SpecSheet) -> dict[str, Any]:
 
 def validated(name: str, description: str, built: Built) -> Preset:
     """The built values as a preset, checked by the racket schema and the physical checks."""
-    from backhand.parameters.racket import RACKET_SCHEMA, racket_with
+    from backhand.presets.racket import RACKET_SCHEMA, racket_with
 
     values = {}
     for path, value in built.values.items():
@@ -121,7 +121,7 @@ def slug(name: str) -> str:
 
 def read_spec_file(path: str | Path) -> dict[str, Any]:
     """A spec sheet in TOML: the field names as keys, at the top or under ``[specs]``."""
-    from backhand.parameters import check_regular_file, decode_preset
+    from backhand.presets import check_regular_file, decode_preset
 
     text = str(path)
     if not text.endswith(".toml"):
@@ -139,7 +139,7 @@ def read_spec_file(path: str | Path) -> dict[str, Any]:
 
 def read_spec_table(path: str | Path) -> list[dict[str, str]]:
     """The rows of a CSV table of spec sheets (one racket a row, the field names as columns)."""
-    from backhand.parameters import check_regular_file
+    from backhand.presets import check_regular_file
 
     text = str(path)
     check_regular_file("--csv", text, Path(text))

@@ -19,15 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from backhand.components.stringbed import (
-    FRAME_FACTOR,
-    LISTING_PARTICLE,
-    LISTING_PRECEDENCE_SPRING,
-    POINTS,
-    SPRINGS,
-    layout,
-)
-from backhand.parameters.racket import stringbed_geometry
+from backhand.components.face import LISTING_PARTICLE, POINTS, layout
+from backhand.components.stringbed import FRAME_FACTOR, LISTING_PRECEDENCE_SPRING, SPRINGS
+from backhand.presets.racket import stringbed_geometry
 
 SWINGWEIGHT_AXIS_M = 0.10  # the RDC's and every retailer's swingweight axis: 10 cm from the butt
 

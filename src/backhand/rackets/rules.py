@@ -12,7 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.parameters import PRESET_ROOT
+from backhand.presets import PRESET_ROOT
 from backhand.rackets.specs import FRAME_WALL_M, INCH_M, SpecSheet
 
 CALIBRATION_TOML = PRESET_ROOT / "measured_rackets" / "twu-calibration.toml"

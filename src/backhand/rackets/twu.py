@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from backhand.parameters import PRESET_ROOT
+from backhand.presets import PRESET_ROOT
 
 TWU_CSV = PRESET_ROOT / "measured_rackets" / "twu-specs.csv"
 TWU_SOURCE = ("Tennis Warehouse University racquet database, measured strung specs (presets/measured_rackets/"

@@ -29,14 +29,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from backhand.components.stringbed import LISTING_PARTICLE, SPRINGS, layout
+from backhand.components.face import LISTING_PARTICLE, layout
+from backhand.components.stringbed import SPRINGS
 from backhand.errors import InputError
 from backhand.files import write_atomic
 from backhand.mechanics.model import columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainParameters, chain_state
 from backhand.motion.columns import INDEX
-from backhand.parameters.racket import stringbed_geometry
+from backhand.presets.racket import stringbed_geometry
 from backhand.report.plots import plt
 
 BALL_RADIUS_M = 0.033  # a tennis ball's radius: an orthographic view of a sphere is a circle this size
@@ -395,10 +396,10 @@ def run_from_folder(folder: Path, trial: int | str | None = None) -> RunForDrawi
     """A run that ``simulate --out`` wrote (:func:`backhand.report.run_folder.read_run`), with its
     chain, racket and trial made again from what it recorded. A user's trial is read again from the
     trial file the run recorded."""
-    from backhand.motion.trials import load_trial, load_trial_file
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
     from backhand.report.run_folder import read_run
     from backhand.simulation.trial import subject_body
+    from backhand.trials.trial_file import load_trial, load_trial_file
 
     parameters, summary, series = read_run(folder, trial)
     options = parameters.get("options", {})

@@ -98,8 +98,8 @@ def _parameter_groups(result, overrides: dict[str, Any]) -> dict[str, list[tuple
 
 def _comparable(result, overrides: dict[str, Any]) -> str | None:
     """A warning where the run is not the thesis's configuration of that trial."""
-    from backhand.components.stringbed import parse_point
-    from backhand.motion.trials import load_trial
+    from backhand.components.face import parse_point
+    from backhand.trials.trial_file import load_trial
 
     if not result.parameters.get("bundled_trial", True):
         return None  # a user's trial: the thesis has no values for it to differ from

@@ -35,8 +35,8 @@ from backhand.models.backhand import distal_arm_key, formulation_key, model
 from backhand.motion import rotations
 from backhand.motion.chain import BodyKinematics, ChainParameters, ChainState, chain_state
 from backhand.motion.columns import ELBOW, INDEX
-from backhand.parameters.run_defaults import defaults
 from backhand.player.strength import load_strength
+from backhand.presets.run_defaults import defaults
 from backhand.simulation import preparation
 from backhand.simulation.preparation import quintic_up
 from backhand.simulation.racket_group import global_ball_velocity, racket_problem

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from backhand.loads.external import Couple, ExternalLoads, PointForce
 from backhand.mechanics.model import columns
 from backhand.motion.chain import ChainState
-from backhand.motion.external import Couple, ExternalLoads, PointForce
 from backhand.simulation.setup import Setup
 
 

@@ -3,10 +3,10 @@
 The bundled motions are reconstructed (docs/trials.md): the impact conditions are measured, the
 joint-angle histories are not. Each ensemble member draws the reconstruction's uncertain inputs
 within their documented uncertainty (:data:`UNCERTAINTY`; the priors' own standard deviations for
-the literature priors), rebuilds the motion with :func:`backhand.motion.reconstruct.reconstruct`
+the literature priors), rebuilds the motion with :func:`backhand.trials.reconstruct.reconstruct`
 as a constrained reconstruction (so every member meets the impact conditions: racket orientation
 and impact point at the ball, impact-point velocity equal to the member's racket velocity; and the
-statements of :mod:`backhand.motion.constraints` to within :data:`ACCEPT_EXCESS` tolerances, else
+statements of :mod:`backhand.trials.constraints` to within :data:`ACCEPT_EXCESS` tolerances, else
 it is redrawn), and runs the full backhand. The
 loading measures are reported as their 5 %, 50 % and 95 % values over the members.
 
@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.motion.reconstruct import ImpactTargets, Prior, Priors, reconstruct
 from backhand.motion.spline import JointAngleHistory
-from backhand.motion.trials import Trial, trial_targets
-from backhand.parameters.players import TRIAL, canonical
+from backhand.presets.players import TRIAL, canonical
+from backhand.trials.reconstruct import ImpactTargets, Prior, Priors, reconstruct
+from backhand.trials.trial_file import Trial, trial_targets
 
 DEG = math.pi / 180.0
 CLIP_SD = 2.0  # draws are normal, cut at two standard deviations: no member rests on a tail value
@@ -118,7 +118,7 @@ def _build_member(trial_targets_, seed: int, index: int) -> Member:
 
 def members(trial: Trial, n: int, seed: int = 0, progress: bool = False) -> list[Member]:
     """``n`` plausible reconstructions of ``trial``; the same seed gives the same members. Each is
-    a constrained reconstruction (:mod:`backhand.motion.constraints`) of its own draw; the
+    a constrained reconstruction (:mod:`backhand.trials.constraints`) of its own draw; the
     members are built in worker processes (the reconstruction is numpy-bound)."""
     if not (isinstance(n, int) and 1 <= n <= 1000):
         raise InputError("--ensemble", f"{n!r} is not an ensemble size", "give a whole number from 1 to 1000")

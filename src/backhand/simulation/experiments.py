@@ -13,17 +13,18 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from backhand.components import face
+from backhand.components.face import POINTS, Impact, friction_region
 from backhand.components.frame import frame_parameters
-from backhand.components.stringbed import POINTS, friction_region
 from backhand.errors import InputError
 from backhand.mechanics.assembly import FORMULATIONS
 from backhand.mechanics.model import InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, Solution, solve, solve_batch
 from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
-from backhand.parameters import Preset
-from backhand.parameters.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
-from backhand.parameters.racket import (
+from backhand.presets import Preset
+from backhand.presets.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
+from backhand.presets.racket import (
     friction_coefficient,
     load_racket,
     racket_parameters,
@@ -31,8 +32,6 @@ from backhand.parameters.racket import (
     split_overrides,
     stringbed_geometry,
 )
-from backhand.simulation import face
-from backhand.simulation.face import Impact
 
 GRAVITY_M_S2 = 9.81  # magnitude; every model takes gravity as an input vector, pointing down
 
@@ -100,7 +99,7 @@ def plate_problem(ball: Preset, speed: float, rtol: float = 1e-9, atol: float = 
 
 
 def _impact(point) -> Impact:
-    """A stringbed particle ``(R, C)`` or an :class:`~backhand.simulation.face.Impact` as given."""
+    """A stringbed particle ``(R, C)`` or an :class:`~backhand.components.face.Impact` as given."""
     return point if isinstance(point, Impact) else face.at_node(point)
 
 

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from backhand.components.stringbed import POINTS, friction_region
+from backhand.components.face import POINTS, friction_region
 from backhand.errors import InputError
 from backhand.mechanics.model import LINEAR_DOWN, QUINTIC_DOWN, InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
@@ -17,15 +17,15 @@ from backhand.models.backhand import formulation_key, model
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.racket_in_hand import relative_point_velocity
-from backhand.motion.trials import Trial
-from backhand.parameters.ball import contact_coefficients, friction_parameters
-from backhand.parameters.racket import (
+from backhand.presets.ball import contact_coefficients, friction_parameters
+from backhand.presets.racket import (
     friction_coefficient,
     racket_parameters,
     stringbed_geometry,
 )
 from backhand.simulation.preparation import grip_factor, scaled_grip
 from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
+from backhand.trials.trial_file import Trial
 
 
 def grip_rotation(trial: Trial) -> np.ndarray:

@@ -10,25 +10,25 @@ from typing import Any
 
 import numpy as np
 
+from backhand.components import face
+from backhand.components.face import Impact
 from backhand.errors import InputError
 from backhand.motion.chain import ChainParameters
-from backhand.motion.player_swing import level_swing
-from backhand.motion.trials import IN_HAND_SPEEDS, TRIAL_PREPARATION, Trial, load_trial
 from backhand.muscles.model import check_model as check_muscle_model
 from backhand.muscles.model import muscle_parameters
-from backhand.parameters.ball import BALL_SCHEMA, load_ball
-from backhand.parameters.parameter_set import Parameter, ParameterSet
-from backhand.parameters.players import PARAMETER_PATHS, TRIAL, canonical, level_sources, level_values
-from backhand.parameters.racket import (
+from backhand.player.subject_file import SubjectFiles, load_subject_files, subject_segments
+from backhand.presets.ball import BALL_SCHEMA, load_ball
+from backhand.presets.parameter_set import Parameter, ParameterSet
+from backhand.presets.players import PARAMETER_PATHS, TRIAL, canonical, level_sources, level_values
+from backhand.presets.racket import (
     RACKET_SCHEMA,
     load_racket,
     split_overrides,
     stringbed_geometry,
 )
-from backhand.parameters.run_defaults import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
-from backhand.player.subject_file import SubjectFiles, load_subject_files, subject_segments
-from backhand.simulation import face
-from backhand.simulation.face import Impact
+from backhand.presets.run_defaults import LISTING_WOBBLING_SPRINGS, SEGMENTS, SPECS, defaults
+from backhand.trials.player_swing import level_swing
+from backhand.trials.trial_file import IN_HAND_SPEEDS, TRIAL_PREPARATION, Trial, load_trial
 
 INPUT_DT = 5e-5  # s: grid of the tabulated arm motion (linear interpolation inside the integrator)
 
@@ -138,7 +138,7 @@ def prepare(trial: int | Trial, *, racket: str | None = None, point: str | tuple
     """Resolve a trial, its racket and every parameter override into a :class:`Setup`.
     ``overrides`` maps any path of :func:`trial_parameters` to a value (validated by its spec).
     ``point`` names a string particle (``R,C``); ``impact_mm`` (``ALONG,ACROSS``) any place between
-    them (:mod:`backhand.simulation.face`); neither: the trial's own point. ``subject``: a user's
+    them (:mod:`backhand.components.face`); neither: the trial's own point. ``subject``: a user's
     player (a subject or measurement file, :mod:`backhand.player.subject_file`); without it the
     player the trial file names, if any; with one the chain and the wobbling masses are that
     player's (``options.body`` becomes ``subject``) and so is the strength."""

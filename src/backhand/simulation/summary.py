@@ -8,12 +8,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from backhand.loads.strength_check import strength_check
 from backhand.mechanics.model import Columns, columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.columns import INDEX
-from backhand.motion.strength_check import strength_check
-from backhand.parameters.players import canonical
+from backhand.presets.players import canonical
 from backhand.simulation.preparation import co_contraction, grip_force_at_impact
 from backhand.simulation.racket_group import grip_rotation
 from backhand.simulation.setup import Setup

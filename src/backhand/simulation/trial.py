@@ -25,13 +25,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from backhand.loads import kane
+from backhand.loads.joint_loads import joint_load_columns
 from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
-from backhand.motion import kane
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.motion.loads import joint_load_columns
-from backhand.motion.trials import Trial
 from backhand.muscles import run_muscles
 from backhand.muscles.paths import COORDINATES as MUSCLE_ANGLES
 from backhand.simulation.arm import free_joints, prepare_distal, run_distal, run_motion
@@ -60,6 +59,7 @@ from backhand.simulation.summary import (
     time_average,
 )
 from backhand.simulation.wobbling import run_wobbling, wobbling_problem
+from backhand.trials.trial_file import Trial
 from backhand.version import __version__
 
 # The steps live in the modules named above; these are the names callers reach through this one.

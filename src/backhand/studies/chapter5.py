@@ -7,8 +7,8 @@ reported as what they would contain.
 
 from __future__ import annotations
 
-from backhand.parameters.ball import load_ball
-from backhand.parameters.racket import RACKETS, load_racket
+from backhand.presets.ball import load_ball
+from backhand.presets.racket import RACKETS, load_racket
 from backhand.simulation import experiments as rigs
 
 SIX_POINTS = [(-1, 0), (-1, 1), (0, 0), (0, 1), (1, 0), (1, 1)]  # one half of the symmetric face

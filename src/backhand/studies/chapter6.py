@@ -18,7 +18,7 @@ import math
 from collections.abc import Callable, Iterable
 
 from backhand.errors import InputError
-from backhand.parameters.racket import load_racket
+from backhand.presets.racket import load_racket
 from backhand.simulation.trial import simulate_trial
 
 MEASURES = ("mfet_nm", "mpst_nm", "mijf_n", "mwmf_n")
@@ -119,10 +119,10 @@ def ensemble_columns(trial: int, point: str | None, thesis: Iterable[float], mem
                      arm: str = "angle-driven") -> dict:
     """Each loading measure's [p5, p50, p95] over ``members`` plausible reconstructions of the
     trial's motion (struck at ``point``), and whether the thesis's value lies in [p5, p95]."""
-    from backhand.motion.trials import load_trial
     from backhand.simulation.ensemble import MEASURES as RANGES
     from backhand.simulation.ensemble import members as ensemble_members
     from backhand.simulation.ensemble import run_ensemble
+    from backhand.trials.trial_file import load_trial
 
     loaded = load_trial(trial)
     if not loaded.reconstructed:

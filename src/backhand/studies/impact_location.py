@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from backhand.components.stringbed import POINTS, node_position
+from backhand.components.face import POINTS, node_position
 from backhand.errors import InputError
-from backhand.motion.trials import TRIAL_NUMBERS
-from backhand.parameters.racket import stringbed_geometry
+from backhand.presets.racket import stringbed_geometry
 from backhand.simulation.preparation import GRIP_TIGHTNESS_N
 from backhand.simulation.racket_group import grip_rotation
 from backhand.simulation.trial import prepare, simulate
+from backhand.trials.trial_file import TRIAL_NUMBERS
 
 KEYS = ("forced_wrist_flexion_deg", "peak_wrist_extension_torque_nm", "racket_rotation_in_hand_deg",
         "ball_speed_out_m_s", "mijf_n", "mfet_nm", "mpst_nm", "mwmf_n")
@@ -79,7 +79,7 @@ def below_long_axis(trial, subject=None) -> dict[str, Any]:
 def study(trial=36, grips: Iterable[str] | None = None, overrides: dict | None = None,
           progress: Progress = lambda label: None, subject=None) -> dict[str, Any]:
     """Every point at every grip tightness; the rows and the side below the long axis. ``trial``: a
-    bundled number or a :class:`~backhand.motion.trials.Trial` (a user's too); ``subject``: a
+    bundled number or a :class:`~backhand.trials.trial_file.Trial` (a user's too); ``subject``: a
     user's player (as ``prepare``)."""
     grips = check_grips(grips)
     overrides = {"options.arm": "torque-driven", **(overrides or {})}

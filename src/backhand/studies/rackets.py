@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from backhand.components.stringbed import POINTS, parse_point
+from backhand.components.face import POINTS, parse_point
 from backhand.errors import InputError
 
 KEYS = ("mijf_n", "mpst_nm", "mfet_nm", "mwmf_n", "peak_grip_hypothenar_n", "peak_grip_thenar_n",
@@ -30,7 +30,7 @@ Progress = Callable[[str], None]
 
 def check_rackets(names: Iterable[str] | None) -> list[str]:
     """Rackets named once each and loadable (bundled names or .toml files)."""
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
 
     names = list(names or [])
     if len(names) < 1:
@@ -60,7 +60,7 @@ def parse_points(text: str | None) -> list[tuple[int, int]] | None:
 
 def racket_row(name: str) -> dict[str, Any]:
     """A racket's spec-sheet values as the model has them (strung) and its free-free frequency."""
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
     from backhand.rackets import modes
 
     racket = load_racket(name)
@@ -75,7 +75,7 @@ def racket_row(name: str) -> dict[str, Any]:
 def study(rackets: Iterable[str], trial=36, points: list[tuple[int, int]] | None = None,
           overrides: dict | None = None, workers: int | None = None,
           progress: Progress = lambda label: None, subject=None) -> dict[str, Any]:
-    """Every racket at every point of one trial (a number or a :class:`~backhand.motion.trials.Trial`,
+    """Every racket at every point of one trial (a number or a :class:`~backhand.trials.trial_file.Trial`,
     a user's too), ranked per point; ``subject``: a user's player (as ``prepare``)."""
     from backhand.simulation.trial import load_models, prepare, simulate
 

@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 
 from backhand.errors import InputError
-from backhand.parameters import PRESET_ROOT
-from backhand.parameters.players import LEVELS, TRIAL, canonical, level_values
+from backhand.presets import PRESET_ROOT
+from backhand.presets.players import LEVELS, TRIAL, canonical, level_values
 
 MEASURES = {"mijf_n": "MIJF (N)", "mpst_nm": "MPST (N m)", "mfet_nm": "MFET (N m)"}
 ARM_MEASURES = {"forced_wrist_flexion_deg": "forced wrist flexion (deg)"}
@@ -136,8 +136,8 @@ def draw_places(player: Player, n: int, rng: np.random.Generator, reach: tuple[f
 
 def modelled_reach(racket: str | None, trial) -> tuple[float, float, float, float]:
     """The place range (mm from the centre particle) the racket's nine particles span."""
-    from backhand.parameters.racket import load_racket, stringbed_geometry
-    from backhand.simulation.face import reach_mm
+    from backhand.components.face import reach_mm
+    from backhand.presets.racket import load_racket, stringbed_geometry
 
     return reach_mm(stringbed_geometry(load_racket(racket or trial.racket)))
 

@@ -11,7 +11,7 @@ does not give them. The RA rule itself is calibrated on these two frames (docs/r
 
 from __future__ import annotations
 
-from backhand.components.stringbed import POINTS
+from backhand.components.face import POINTS
 
 # Table 5.1: mass (kg), RA, MOI about X and Y at the 10 cm axis (kg m^2), balance (m); tension (lbs,
 # the heading); length (m, 5.2.3).
@@ -42,7 +42,7 @@ def rebuilt(name: str):
 
 def parameter_rows() -> list[dict]:
     """Each compared parameter: the laboratory preset's value, the rebuild's, the difference."""
-    from backhand.parameters.racket import load_racket
+    from backhand.presets.racket import load_racket
     from backhand.rackets import modes
 
     rows = []

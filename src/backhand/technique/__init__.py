@@ -53,8 +53,8 @@ class TechniqueSetup:
 
 def impact_offset(trial, params) -> np.ndarray:
     """The impact point in the hand's axes (the racket rigid in the hand at impact)."""
-    from backhand.motion.reconstruct import impact_point_offset
-    from backhand.motion.trials import trial_targets
+    from backhand.trials.reconstruct import impact_point_offset
+    from backhand.trials.trial_file import trial_targets
 
     try:
         return impact_point_offset(trial_targets(trial), params)

@@ -163,16 +163,16 @@ def compensated_changes(motion, changes: dict[str, tuple[float, float]], params:
 
 def pre_impact_margins(motion, params: ChainParameters, racket: str, strength_preset=None) -> dict[str, float]:
     """Per joint torque, the largest fraction of the player's maximum voluntary torque the swing
-    asks just before impact (the racket held rigidly: :mod:`backhand.motion.held_racket`), over the
+    asks just before impact (the racket held rigidly: :mod:`backhand.loads.held_racket`), over the
     part of the capability window before impact in which the reconstruction holds every bundled
-    swing to the player's strength (:class:`backhand.motion.constraints.Constraints`, -10 to 0 ms;
+    swing to the player's strength (:class:`backhand.trials.constraints.Constraints`, -10 to 0 ms;
     earlier, the reconstructed swings themselves ask up to four times it), every 0.5 ms."""
-    from backhand.motion.constraints import Constraints
-    from backhand.motion.held_racket import held_racket_loads, rigid_racket
-    from backhand.motion.loads import joint_loads
-    from backhand.motion.reconstruct import GRIP_ORIENTATION_RAD, racket_geometry
-    from backhand.motion.strength_check import AXES, demand_ratios
+    from backhand.loads.held_racket import held_racket_loads, rigid_racket
+    from backhand.loads.joint_loads import joint_loads
+    from backhand.loads.strength_check import AXES, demand_ratios
     from backhand.player.strength import load_strength
+    from backhand.trials.constraints import Constraints
+    from backhand.trials.reconstruct import GRIP_ORIENTATION_RAD, racket_geometry
 
     lo = max(Constraints().capability_window_s[0], motion.time_range[0])
     grid = np.linspace(lo, 0.0, int(round(-lo / 0.0005)) + 1)

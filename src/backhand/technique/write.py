@@ -17,7 +17,7 @@ def technique_trial_files(technique, path: str | Path, command: str) -> dict[Pat
     ``path`` and its motion CSV (``<stem>-motion.csv``): {path: text}, for the caller to write
     together."""
     from backhand.motion.csvfile import csv_text
-    from backhand.motion.trials import trial_file_text
+    from backhand.trials.trial_file import trial_file_text
 
     path = Path(path)
     trial = technique.setup.trial

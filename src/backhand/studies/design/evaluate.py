@@ -74,7 +74,7 @@ class Evaluator:
 
     @cached_property
     def trial(self):
-        from backhand.motion.trials import load_trial, load_trial_file
+        from backhand.trials.trial_file import load_trial, load_trial_file
 
         return load_trial_file(self.task.trial_file) if self.task.trial_file else load_trial(self.task.trial)
 
@@ -85,9 +85,9 @@ class Evaluator:
         if not task.players:
             mm = None if task.impact_mm is None else tuple(float(v) for v in task.impact_mm.split(","))
             return [(task.point, mm)]
-        from backhand.parameters.racket import stringbed_geometry
+        from backhand.components.face import reach_mm
+        from backhand.presets.racket import stringbed_geometry
         from backhand.rackets.files import convert
-        from backhand.simulation.face import reach_mm
         from backhand.studies.session import draw_places, resolve_players
 
         smallest = convert({"mass_g": 300, "balance_cm": 33, "swingweight": 317, "head_in2": self.smallest_head_in2})

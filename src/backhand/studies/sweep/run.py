@@ -16,7 +16,7 @@ from backhand.studies.sweep.spec import Run, SweepSpec
 
 @lru_cache(maxsize=8)
 def _trial(number: int | None, trial_file: str | None):
-    from backhand.motion.trials import load_trial, load_trial_file
+    from backhand.trials.trial_file import load_trial, load_trial_file
 
     return load_trial_file(trial_file) if trial_file else load_trial(number)
 

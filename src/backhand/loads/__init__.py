@@ -1,0 +1,36 @@
+"""The loads on the prescribed chain: net joint torques and resultant joint forces.
+
+* :mod:`~backhand.loads.joint_loads`: :func:`joint_loads`, the entry point;
+* :mod:`~backhand.loads.kane` and :mod:`~backhand.loads.kane_derivation`: Kane's method with
+  auxiliary speeds, derived symbolically and shipped as generated numpy code;
+* :mod:`~backhand.loads.newton_euler`: the recursive Newton-Euler pass that checks it;
+* :mod:`~backhand.loads.external`: the forces and couples the free bodies put on the bones;
+* :mod:`~backhand.loads.held_racket`: the racket as one rigid body in the hand (the swing's loads);
+* :mod:`~backhand.loads.strength_check`: joint torques against the subject's maximum voluntary
+  torques (thesis 6.2.5).
+
+The names below are imported on first use (PEP 562), not with the package.
+"""
+
+import importlib
+
+# Public name -> (submodule, its attribute).
+_LAZY = {
+    **{name: ("external", name) for name in ("Couple", "ExternalLoads", "PointForce")},
+    "JOINT_LOAD_COLUMNS": ("joint_loads", "COLUMNS"), "joint_loads": ("joint_loads", "joint_loads"),
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'backhand.loads' has no attribute {name!r}")
+    module, attribute = _LAZY[name]
+    value = getattr(importlib.import_module(f"backhand.loads.{module}"), attribute)
+    globals()[name] = value  # the next use is an ordinary attribute
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
