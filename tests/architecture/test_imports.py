@@ -179,7 +179,7 @@ def test_the_graph_sees_known_arrows():
     assert kinds[("backhand.components.frame", "backhand.mechanics.assembly")] == {"import"}
     assert ("backhand.models.rigs", "backhand.components.stringbed") in kinds
     assert "lazy" in kinds[("backhand", "backhand.api")]  # the root's lazy table
-    assert "lazy" in kinds[("backhand.loads", "backhand.loads.joint_loads")]  # a relative one
+    assert "lazy" in kinds[("backhand.loads", "backhand.loads.chain_loads")]  # a relative one
     assert "string" in kinds[("backhand.cli.bench", "backhand.cli")]  # python -m backhand.cli in a child
     assert ("backhand.mechanics.model", "backhand.mechanics.model") not in kinds  # its own name is no arrow
     assert _cycle({"a": {"b"}, "b": {"a"}}) == ["a", "b", "a"]
@@ -215,3 +215,24 @@ def test_no_private_name_crosses_a_module():
     uses = [use for path in sorted(PACKAGE.rglob("*.py")) if "generated" not in path.parts
             for use in _private_uses(path)]
     assert uses == []
+
+
+def test_no_lazy_name_is_also_a_submodule():
+    """A package's lazy name that is also one of its submodules' names is lost as soon as that
+    submodule is imported (the import system sets the package attribute to the module), as
+    ``backhand.parameters`` was while the parameter-set package carried that name."""
+    clashes = []
+    for init in sorted(PACKAGE.rglob("__init__.py")):
+        package = init.parent
+        for node in ast.walk(ast.parse(init.read_text())):
+            if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "_LAZY" for t in node.targets):
+                names = {k.value for item in ast.walk(node.value) if isinstance(item, ast.Dict)
+                         for k in item.keys if isinstance(k, ast.Constant)}
+                for item in ast.walk(node.value):  # ``{name: (...) for name in ("a", "b")}``
+                    if isinstance(item, ast.DictComp):
+                        names |= {e.value for g in item.generators for e in ast.walk(g.iter)
+                                  if isinstance(e, ast.Constant) and isinstance(e.value, str)}
+                for name in sorted(names):
+                    if (package / f"{name}.py").exists() or (package / name / "__init__.py").exists():
+                        clashes.append(f"{_module_name(init)}.{name}")
+    assert clashes == []

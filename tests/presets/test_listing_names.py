@@ -3,7 +3,7 @@
 import re
 from pathlib import Path
 
-from backhand.loads.joint_loads import joint_loads  # noqa: F401  (the loads use the table's columns)
+from backhand.loads.chain_loads import joint_loads  # noqa: F401  (the loads use the table's columns)
 from backhand.presets import listing
 from backhand.presets.run_defaults import SPECS
 

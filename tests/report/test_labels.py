@@ -12,7 +12,7 @@ SPELLING = {"m/s^2": "m/s²"}
 
 
 def test_every_model_output_has_a_label_with_the_models_unit():
-    from backhand.loads.joint_loads import COLUMNS
+    from backhand.loads.chain_loads import COLUMNS
     from backhand.models.backhand import model
 
     checked = 0

@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from backhand.loads.chain_loads import joint_loads
 from backhand.loads.held_racket import held_racket_loads, rigid_racket
-from backhand.loads.joint_loads import joint_loads
 from backhand.loads.strength_check import AXES, demand_ratios
 from backhand.motion.chain import ChainParameters, chain_state_from_motion
 from backhand.motion.columns import INDEX, N_SIGNALS

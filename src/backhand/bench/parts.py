@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from backhand.loads.joint_loads import joint_loads
+from backhand.loads.chain_loads import joint_loads
 from backhand.motion.chain import chain_state
 from backhand.rackets.build import build
 from backhand.rackets.specs import read_specs

@@ -1,6 +1,6 @@
 """The loads on the prescribed chain: net joint torques and resultant joint forces.
 
-* :mod:`~backhand.loads.joint_loads`: :func:`joint_loads`, the entry point;
+* :mod:`~backhand.loads.chain_loads`: :func:`joint_loads`, the entry point;
 * :mod:`~backhand.loads.kane` and :mod:`~backhand.loads.kane_derivation`: Kane's method with
   auxiliary speeds, derived symbolically and shipped as generated numpy code;
 * :mod:`~backhand.loads.newton_euler`: the recursive Newton-Euler pass that checks it;
@@ -17,7 +17,7 @@ import importlib
 # Public name -> (submodule, its attribute).
 _LAZY = {
     **{name: ("external", name) for name in ("Couple", "ExternalLoads", "PointForce")},
-    "JOINT_LOAD_COLUMNS": ("joint_loads", "COLUMNS"), "joint_loads": ("joint_loads", "joint_loads"),
+    "JOINT_LOAD_COLUMNS": ("chain_loads", "COLUMNS"), "joint_loads": ("chain_loads", "joint_loads"),
 }
 
 __all__ = list(_LAZY)

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.loads import kane
-from backhand.loads.joint_loads import joint_load_columns
+from backhand.loads.chain_loads import joint_load_columns
 from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion

@@ -167,8 +167,8 @@ def pre_impact_margins(motion, params: ChainParameters, racket: str, strength_pr
     part of the capability window before impact in which the reconstruction holds every bundled
     swing to the player's strength (:class:`backhand.trials.constraints.Constraints`, -10 to 0 ms;
     earlier, the reconstructed swings themselves ask up to four times it), every 0.5 ms."""
+    from backhand.loads.chain_loads import joint_loads
     from backhand.loads.held_racket import held_racket_loads, rigid_racket
-    from backhand.loads.joint_loads import joint_loads
     from backhand.loads.strength_check import AXES, demand_ratios
     from backhand.player.strength import load_strength
     from backhand.trials.constraints import Constraints

@@ -39,8 +39,8 @@ from scipy.optimize import least_squares
 from scipy.special import erf
 
 from backhand.errors import InputError
+from backhand.loads.chain_loads import joint_loads
 from backhand.loads.held_racket import held_racket_loads, rigid_racket
-from backhand.loads.joint_loads import joint_loads
 from backhand.loads.strength_check import AXES, demand_ratios
 from backhand.motion import rotations
 from backhand.motion.chain import THORAX_FIXED_ROTATION, ChainParameters, chain_state
