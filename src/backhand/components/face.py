@@ -95,10 +95,13 @@ def parse_point(text: str) -> tuple[int, int]:
 
 
 
+# Each particle's friction region of Fig. 3.6, read from the listing's KF1 (P45), KF2 (P46, P48),
+# KF3 (P49): by how many of its row and column are off the centre.
+FRICTION_REGION = {point: ("centre", "edge", "corner")[sum(1 for v in point if v != 0)] for point in POINTS}
+
+
 def friction_region(point: tuple[int, int]) -> str:
-    """Fig. 3.6 regions, read from the listing's KF1 (P45), KF2 (P46, P48), KF3 (P49)."""
-    edges = sum(1 for v in point if v != 0)
-    return ("centre", "edge", "corner")[edges]
+    return FRICTION_REGION[point]
 
 
 FIELD = "--impact-mm"
@@ -124,6 +127,11 @@ class Impact:
 
     def weight(self, point: tuple[int, int]) -> float:
         return dict(self.weights).get(point, 0.0)
+
+    def target_values(self) -> dict[str, float]:
+        """The weights as the racket model's contact parameters ``ball.target.R_C``, all nine."""
+        weights = dict(self.weights)
+        return {f"ball.target.{r}_{c}": weights.get((r, c), 0.0) for r, c in POINTS}
 
     def position(self, geometry: dict[str, float]) -> tuple[float, float]:
         """(lateral, along) place in the head frame, from the pin, of the struck point."""

@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "56b424ff1026ae62"
+SOURCE_HASH = "44f10fd5bda79c0c"
 N_COORDINATES = 5
 N_OUTPUTS = 18
 N_EVENTS = 0

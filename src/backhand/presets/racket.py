@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from backhand.components.face import GEOMETRY
+from backhand.components.face import FRICTION_REGION, GEOMETRY
 from backhand.components.stringbed import BASE_STIFFNESS, FRAME_FACTOR, check_geometry, stringbed_parameters
 from backhand.errors import InputError
 from backhand.presets import Preset, Schema, Spec, load
@@ -152,3 +152,9 @@ def racket_parameters(racket: Preset) -> dict[str, float]:
 
 def friction_coefficient(racket: Preset, region: str) -> float:
     return racket[f"friction.mu_{region}"]
+
+
+def particle_friction(racket: Preset) -> dict[str, float]:
+    """Each string particle's friction coefficient, its region's (``ball.friction_mu.R_C``)."""
+    return {f"ball.friction_mu.{r}_{c}": friction_coefficient(racket, region)
+            for (r, c), region in FRICTION_REGION.items()}

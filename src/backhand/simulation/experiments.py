@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.components import face
-from backhand.components.face import POINTS, Impact, friction_region
+from backhand.components.face import POINTS, Impact
 from backhand.components.frame import frame_parameters
 from backhand.errors import InputError
 from backhand.mechanics.assembly import FORMULATIONS
@@ -25,8 +25,8 @@ from backhand.models.rigs import model
 from backhand.presets import Preset
 from backhand.presets.ball import contact_coefficients, friction_parameters, load_ball, speed_in_fitted_range
 from backhand.presets.racket import (
-    friction_coefficient,
     load_racket,
+    particle_friction,
     racket_parameters,
     racket_with,
     split_overrides,
@@ -113,9 +113,7 @@ def racket_values(racket, point: tuple[int, int] | Impact) -> dict[str, float]:
     """Run-time values of a racket struck at one stringbed point (a particle or a blend of them)."""
     impact = _impact(point)
     values = racket_parameters(racket)
-    for r, c in POINTS:
-        values[f"ball.target.{r}_{c}"] = impact.weight((r, c))
-        values[f"ball.friction_mu.{r}_{c}"] = friction_coefficient(racket, friction_region((r, c)))
+    values |= impact.target_values() | particle_friction(racket)
     values["ball.face"] = 1.0
     return values
 

@@ -9,7 +9,6 @@ from typing import Any
 
 import numpy as np
 
-from backhand.components.face import POINTS, friction_region
 from backhand.errors import InputError
 from backhand.mechanics.model import LINEAR_DOWN, QUINTIC_DOWN, InputPlan, Ramp
 from backhand.mechanics.problem import Phase, Problem, Settings, solve
@@ -19,7 +18,7 @@ from backhand.motion.chain import ChainState
 from backhand.motion.racket_in_hand import relative_point_velocity
 from backhand.presets.ball import contact_coefficients, friction_parameters
 from backhand.presets.racket import (
-    friction_coefficient,
+    particle_friction,
     racket_parameters,
     stringbed_geometry,
 )
@@ -78,9 +77,7 @@ def racket_parameter_values(setup: Setup, normal_speed: float, face: float) -> d
                    "ball.contact_damping_ns_m": c, "ball.in_contact": 1.0, "ball.face": face,
                    **friction_parameters(setup.ball),
                    "ball.contact_couple_on_head": float(setup.options["options.contact_couple_on_head"])})
-    for r, col in POINTS:
-        values[f"ball.target.{r}_{col}"] = setup.impact.weight((r, col))
-        values[f"ball.friction_mu.{r}_{col}"] = friction_coefficient(setup.racket, friction_region((r, col)))
+    values |= setup.impact.target_values() | particle_friction(setup.racket)
     angles = setup.trial.racket_in_hand_orientation_rad
     values.update({f"grip.{k}": float(v) for k, v in setup.grip.items() if k != "ramp_s"})
     values.update(scaled_grip(values, grip_factor(setup.parameters)))
