@@ -16,6 +16,7 @@ They are imported on first use, not here: ``import backhand`` loads no numerical
 """
 
 from backhand.errors import InputError
+from backhand.lazy import lazy_names
 from backhand.version import __citation__, __version__
 
 # Public name -> (module, attribute in it; None for the module itself). Kept as text so that
@@ -35,18 +36,4 @@ _LAZY = {
 
 __all__ = ["InputError", "__citation__", "__version__", *_LAZY]
 
-
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module 'backhand' has no attribute {name!r}")
-    import importlib
-
-    module_name, attribute = _LAZY[name]
-    module = importlib.import_module(module_name)
-    value = module if attribute is None else getattr(module, attribute)
-    globals()[name] = value  # the next use is an ordinary attribute
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)

@@ -13,7 +13,7 @@ The names below are imported on first use (PEP 562), not with the package, so th
 loads without scipy or sympy.
 """
 
-import importlib
+from backhand.lazy import lazy_names
 
 # Public name -> (submodule, its attribute).
 _LAZY = {
@@ -26,15 +26,4 @@ _LAZY = {
 
 __all__ = list(_LAZY)
 
-
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module 'backhand.motion' has no attribute {name!r}")
-    module, attribute = _LAZY[name]
-    value = getattr(importlib.import_module(f"backhand.motion.{module}"), attribute)
-    globals()[name] = value  # the next use is an ordinary attribute
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)
