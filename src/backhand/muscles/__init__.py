@@ -5,16 +5,17 @@ and the sharing of each instant's net torques among them (:mod:`.sharing`, :mod:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
-from backhand.muscles.analysis import SHARED, muscle_analysis, shared_torques
+from backhand.muscles.analysis import SHARED, MotionState, motion_state, muscle_analysis, shared_torques
 from backhand.muscles.model import BUNDLED, MuscleSet, model_muscles, muscle_set, read_path_file
 from backhand.muscles.scaling import strength_factors
 
-__all__ = ["MuscleSet", "SHARED", "muscle_set", "run_muscles", "strength_factors"]
+__all__ = ["MuscleSet", "RunMuscles", "SHARED", "muscle_set", "prepare_muscles", "run_muscles", "strength_factors"]
 
 
 @lru_cache(maxsize=16)
@@ -35,17 +36,39 @@ def scaled_muscles(values: tuple, forearm_length_m: float, strength: str | None,
     return muscles.with_forces(factors), factors
 
 
-def run_muscles(parameters, forearm_length_m: float, strength: str | None, time_s: np.ndarray, q: np.ndarray,
-                rates: np.ndarray, series: dict, floor: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """One run's muscle series and summary: ``q``, ``rates`` (n, 4) the chain's elbow flexion,
-    forearm supination, wrist flexion and ulnar deviation; ``series`` the run's columns (its net
-    or generator torques); ``floor`` the antagonists' co-contraction at each sample."""
+@dataclass(frozen=True)
+class RunMuscles:
+    """One run's units, scaled to its player, and what they need from its motion alone: made
+    (:func:`prepare_muscles`) as soon as the motion is known, then run on the run's torques."""
+
+    muscles: MuscleSet
+    factors: dict
+    free: tuple[str, ...]  # the torque-driven joints (their generators' torques are shared)
+    time_s: np.ndarray
+    q: np.ndarray
+    rates: np.ndarray
+    floor: np.ndarray
+    motion: MotionState
+
+
+def prepare_muscles(parameters, forearm_length_m: float, strength: str | None, time_s: np.ndarray, q: np.ndarray,
+                    rates: np.ndarray, floor: np.ndarray) -> RunMuscles:
+    """``q``, ``rates`` (n, 4) the chain's elbow flexion, forearm supination, wrist flexion and
+    ulnar deviation; ``floor`` the antagonists' co-contraction at each sample."""
     values = parameters.section("muscles")
     model = values.pop("model", BUNDLED)
     muscles, factors = scaled_muscles(tuple(values.items()), forearm_length_m, strength, model)
     free = tuple(parameters["options.torque_driven_joints"]) if parameters["options.arm"] == "torque-driven" else ()
-    columns, summary = muscle_analysis(muscles, q, rates, time_s, shared_torques(series, free), floor)
-    summary["muscle_strength_scale"] = dict(factors)
+    return RunMuscles(muscles, factors, free, time_s, q, rates, floor, motion_state(muscles, q, rates, time_s, floor))
+
+
+def run_muscles(run: RunMuscles, series: dict) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """One run's muscle series and summary; ``series`` the run's columns (its net or generator
+    torques)."""
+    muscles = run.muscles
+    columns, summary = muscle_analysis(muscles, run.q, run.rates, run.time_s, shared_torques(series, run.free),
+                                       run.floor, run.motion)
+    summary["muscle_strength_scale"] = dict(run.factors)
     summary["muscle_length_scale"] = muscles.length_scale
     ecrb_fit = muscles.path_errors.get("ecrb")
     if ecrb_fit:

@@ -5,6 +5,7 @@ of ECRB and the extensors as a group go through (docs/muscles.md)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -58,27 +59,46 @@ def unit_states(muscles: MuscleSet, geometry: tuple[np.ndarray, np.ndarray], rat
             "passive": passive}
 
 
+@dataclass(frozen=True)
+class MotionState:
+    """What the sharing needs from the motion alone: the units' geometry, their states with the
+    tendons at slack length, and the activations' bounds. A run with a prescribed arm has it
+    before its racket is integrated, so it is computed while that runs."""
+
+    geometry: tuple[np.ndarray, np.ndarray]
+    state: dict[str, np.ndarray]
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def motion_state(muscles: MuscleSet, q: np.ndarray, rates: np.ndarray, time_s: np.ndarray,
+                 floor: np.ndarray) -> MotionState:
+    """``floor`` (n,): the co-contraction of the wrist's antagonist groups (the lower bound)."""
+    lo = np.zeros((len(time_s), len(muscles.units)))
+    lo[:, [u.group in FLOOR_GROUPS for u in muscles.units]] = floor[:, None]
+    geometry = muscles.geometry(q)
+    return MotionState(geometry, unit_states(muscles, geometry, rates, time_s, None), lo, np.ones_like(lo))
+
+
 def solve(muscles: MuscleSet, q: np.ndarray, rates: np.ndarray, time_s: np.ndarray, torque: np.ndarray,
-          floor: np.ndarray) -> dict[str, np.ndarray]:
+          floor: np.ndarray, motion: MotionState | None = None) -> dict[str, np.ndarray]:
     """Activations and forces at every sample; ``floor`` (n,) the co-contraction of the wrist's
-    antagonist groups. The sharing takes the tendons as rigid, as static optimisation commonly
+    antagonist groups; ``motion``: :func:`motion_state` of the same arguments, where it was made
+    beforehand. The sharing takes the tendons as rigid, as static optimisation commonly
     does (the fibres then follow the unit's length); each tendon's strain and the fibre's length
     and velocity are then those of its elastic tendon under the force found. Iterating the two
     (tendon stretch from the force, force from the stretch) did not settle: the fibre velocity
     that the tendon's recoil adds moves the force-velocity factor by more than the iteration
     corrects (ECRB's peak 160, 590, 670, 980, 960 N after 1-6 passes, trial 36)."""
     shared = [COORDINATES.index(j) for j in SHARED]
-    lo = np.zeros((len(time_s), len(muscles.units)))
-    lo[:, [u.group in FLOOR_GROUPS for u in muscles.units]] = floor[:, None]
-    hi = np.ones_like(lo)
-    geometry = muscles.geometry(q)
-    state = unit_states(muscles, geometry, rates, time_s, None)
+    motion = motion or motion_state(muscles, q, rates, time_s, floor)
+    state = dict(motion.state)
     arms = state["arms"][:, shared, :]
     A = arms * state["active"][:, None, :]
     b = torque - np.einsum("njm,nm->nj", arms, state["passive"])
-    activation, residual, _ = share(A, b, lo, hi)
+    activation, residual, _ = share(A, b, motion.lo, motion.hi)
     force = activation * state["active"] + state["passive"]
-    elastic = unit_states(muscles, geometry, rates, time_s, force)  # the tendons under that force
+    elastic = unit_states(muscles, motion.geometry, rates, time_s, force)  # the tendons under that force
     state |= {k: elastic[k] for k in ("fibre_length_m", "fibre_velocity_m_s", "tendon_strain")}
     state.update(activation=activation, force_n=force, residual_nm=residual)
     return state
@@ -123,9 +143,10 @@ def measures(prefix: str, state: dict, columns: list[int], time_s: np.ndarray) -
 
 
 def muscle_analysis(muscles: MuscleSet, q: np.ndarray, rates: np.ndarray, time_s: np.ndarray,
-                    torque: np.ndarray, floor: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+                    torque: np.ndarray, floor: np.ndarray, motion: MotionState | None = None
+                    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """The run's per-unit series (``muscle_<unit>_<quantity>``) and its summary keys."""
-    state = solve(muscles, q, rates, time_s, torque, floor)
+    state = solve(muscles, q, rates, time_s, torque, floor, motion)
     names = muscles.names
     series = {f"muscle_{name}_{quantity}": state[quantity][:, k]
               for k, name in enumerate(names) for quantity in REPORTED}

@@ -27,11 +27,11 @@ def _slope(z, s, step_lam, step_b, step_step, lo, hi, rho, t):
     return step_lam / rho - step_b + t * step_step / rho + np.sum(s * a, axis=1)
 
 
-def _exact_step(lam, step, A, b, lo, hi, rho):
+def _exact_step(lam, step, A, b, lo, hi, rho, z):
     """The step length minimising the dual along ``step``, per sample: the slope is monotone and
     piecewise linear with its kinks where a unit meets a bound, so a binary search over the
-    sorted kinks finds the piece holding the zero, and the zero is interpolated on it."""
-    z = np.einsum("njm,nj->nm", A, lam)
+    sorted kinks finds the piece holding the zero, and the zero is interpolated on it. ``z`` is
+    ``A^T lam`` per sample."""
     s = np.einsum("njm,nj->nm", A, step)
     dots = (np.sum(lam * step, axis=1), np.sum(b * step, axis=1), np.sum(step * step, axis=1))
     slope = lambda t: _slope(z, s, *dots, lo, hi, rho, t)  # noqa: E731
@@ -84,10 +84,11 @@ def share(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: 
         todo, Ak, bk, lk, gradient, z = (x[~done] for x in (todo, Ak, bk, lk, gradient, z))
         if not len(todo):
             break
-        free = ((z > lo[todo]) & (z < hi[todo])).astype(float)
+        lo_k, hi_k = lo[todo], hi[todo]
+        free = ((z > lo_k) & (z < hi_k)).astype(float)
         hessian = eye + np.einsum("njm,nm,nkm->njk", Ak, free, Ak)
         step = -np.linalg.solve(hessian, gradient[..., None])[..., 0]
-        t = _exact_step(lk, step, Ak, bk, lo[todo], hi[todo], rho)
+        t = _exact_step(lk, step, Ak, bk, lo_k, hi_k, rho, z)
         lam[todo] = lk + t[:, None] * step
     lam = _settle(lam, A, b, lo, hi, rho)
     a = np.clip(np.einsum("njm,nj->nm", A, lam), lo, hi)

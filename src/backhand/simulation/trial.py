@@ -31,7 +31,7 @@ from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.muscles import run_muscles
+from backhand.muscles import RunMuscles, prepare_muscles, run_muscles
 from backhand.muscles.paths import COORDINATES as MUSCLE_ANGLES
 from backhand.simulation.arm import free_joints, prepare_distal, run_distal, run_motion
 from backhand.simulation.body_loads import external_loads, humeral_flexion_torque
@@ -141,6 +141,9 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
                 no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
                 no_ball_fore = no_ball_out["series"]
             no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
+        # The muscles' geometry needs only the motion: with the arm prescribed, while the racket runs.
+        muscle_run = (prepared_muscles(setup, chain, samples)
+                      if setup.parameters["options.muscles"] and not torque_driven else None)
         if racket_job is not None:
             racket_out = racket_job.result()
             timings["racket_s"] = time.perf_counter() - started
@@ -170,7 +173,7 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
         columns["no_ball_wrist_flexion_rad"] = np.asarray(no_ball_series["wrist_flexion_rad"])
     if setup.parameters["options.muscles"]:
         started = time.perf_counter()
-        muscle_columns, muscle_summary = muscles(setup, chain, columns)
+        muscle_columns, muscle_summary = run_muscles(muscle_run or prepared_muscles(setup, chain, samples), columns)
         columns.update(muscle_columns)
         summary.update(muscle_summary)
         timings["muscles_s"] = time.perf_counter() - started
@@ -193,14 +196,13 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     return BackhandResult(setup.trial.number, results_frame(columns), summary, parameters, timings, kinematics)
 
 
-def muscles(setup: Setup, chain: ChainState, columns: Columns) -> tuple[Columns, dict]:
-    """The forearm muscles' share of the run's wrist and forearm torques (:mod:`backhand.muscles`)."""
+def prepared_muscles(setup: Setup, chain: ChainState, time_s: np.ndarray) -> RunMuscles:
+    """The run's forearm muscles (:mod:`backhand.muscles`) and what they need from ``chain``'s motion."""
     values, rates, _ = chain.inputs
     angles = [INDEX[name] for name in MUSCLE_ANGLES]
-    time_s = np.asarray(columns["time_s"])
-    return run_muscles(setup.parameters, setup.chain.forearm_length_m, setup.strength, time_s, values[:, angles],
-                       rates[:, angles], columns, np.asarray(co_contraction(setup.parameters, time_s), dtype=float)
-                       * np.ones_like(time_s))
+    return prepare_muscles(setup.parameters, setup.chain.forearm_length_m, setup.strength, time_s, values[:, angles],
+                           rates[:, angles], np.asarray(co_contraction(setup.parameters, time_s), dtype=float)
+                           * np.ones_like(time_s))
 
 
 def _no_ball_series(setup: Setup, chain: ChainState, racket: Columns, upper: Columns, fore: Columns,
