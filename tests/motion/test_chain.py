@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-from motion_analytic import analytic_motion
 
 from backhand import InputError
 from backhand.motion import ChainParameters, chain_state
 from backhand.motion import rotations as rot
+from motion_analytic import analytic_motion
 
 P = ChainParameters.listing()
 
