@@ -187,6 +187,17 @@ class ChainState:
     def __len__(self) -> int:
         return len(self.time)
 
+    def read_only(self) -> ChainState:
+        """This state with every array made read-only (in place), for a state that is shared."""
+        arrays = [self.time, *self.inputs]
+        for b in self.bodies.values():
+            arrays += [b.rotation, b.angular_velocity, b.angular_acceleration]
+        for p in [*self.points.values(), *(b.origin for b in self.bodies.values())]:
+            arrays += [p.position, p.velocity, p.acceleration]
+        for a in arrays:
+            a.flags.writeable = False
+        return self
+
     def at(self, rows: np.ndarray, time: np.ndarray | None = None) -> ChainState:
         """The state at some of its samples (``rows``: their numbers), labelled ``time`` if given
         (the same instants on another grid's rounding)."""

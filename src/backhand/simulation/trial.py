@@ -17,7 +17,9 @@ masses; any of them can be overridden by path (``racket.stringbed.initial_tensio
 
 from __future__ import annotations
 
+import threading
 import time
+from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -98,6 +100,36 @@ def load_models(setup: Setup) -> None:
     kane.joint_load_kernel()  # (compiled once per machine, about half a second)
 
 
+_CHAINS: OrderedDict[tuple, tuple] = OrderedDict()  # (id(motion), end, sample, params) -> (motion, chains...)
+_CHAINS_LOCK = threading.Lock()
+KEPT_CHAINS = 8
+
+
+def prescribed_chain(motion, end_s: float, sample_s: float, params: ChainParameters
+                     ) -> tuple[ChainState, ChainState, np.ndarray]:
+    """The prescribed arm's kinematics on the input grid (the racket's and tissues' inputs) and on
+    the output grid, with the output grid's times. The last few are kept for the next run of the
+    same motion object (a sweep's runs over rackets, impacts or tensions share one), read-only
+    since they are shared; a motion is any object with ``evaluate``, so it is known by identity."""
+    key = (id(motion), end_s, sample_s, params)
+    with _CHAINS_LOCK:  # runs on threads (a Dask worker's) share the table
+        kept = _CHAINS.get(key)
+        if kept is not None and kept[0] is motion:
+            _CHAINS.move_to_end(key)
+            return kept[1:]
+    fine = chain_state_from_motion(motion, time_grid(end_s), params)
+    samples = np.round(np.arange(0.0, end_s + 1e-12, sample_s), 12)
+    rows = grid_rows(samples)  # the output grid is every few rows of the fine one, as a rule
+    out = fine.at(rows, samples) if rows is not None else chain_state_from_motion(motion, samples, params)
+    samples.flags.writeable = False
+    entry = (motion, fine.read_only(), out.read_only(), samples)  # the motion held: its id stays its own
+    with _CHAINS_LOCK:
+        _CHAINS[key] = entry
+        while len(_CHAINS) > KEPT_CHAINS:
+            _CHAINS.popitem(last=False)
+    return entry[1:]
+
+
 def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     """Run a prepared setup. With ``no_ball_baseline`` (and a ball and racket in the run) the racket
     group is also solved without the ball, beside the run with it, for the ``no_ball_*`` and
@@ -105,9 +137,8 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     flexion, which is measured against the same arm without the ball)."""
     timings = {}
     started = time.perf_counter()
-    grid = time_grid(setup.end_s)
-    chain_fine = chain_state_from_motion(setup.trial.motion, grid, setup.chain)
-    samples = np.round(np.arange(0.0, setup.end_s + 1e-12, setup.sample_s), 12)
+    chain_fine, chain, shared_samples = prescribed_chain(setup.trial.motion, setup.end_s, setup.sample_s, setup.chain)
+    samples = shared_samples.copy()  # this run's own, handed on in its results
     timings["kinematics_s"] = time.perf_counter() - started
     with_racket = bool(setup.options["options.racket"])
     baseline = no_ball_baseline and with_racket and bool(setup.options["options.ball"])
@@ -127,9 +158,6 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
         racket_job = None
         if with_racket:
             racket_job = pool.submit(run_group, setup, chain_fine, "compiled", prepare_group(setup, chain_fine))
-        rows = grid_rows(samples)  # the output grid is every few rows of the fine one, as a rule
-        chain = (chain_fine.at(rows, samples) if rows is not None
-                 else chain_state_from_motion(setup.trial.motion, samples, setup.chain))
         upper = run_wobbling(setup, chain_fine, "upper_arm")
         fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
         timings["wobbling_s"] = time.perf_counter() - started
