@@ -12,6 +12,7 @@ values by name, reading and parsing nothing.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -284,8 +285,20 @@ def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float] |
     def one(k: int):
         return finish(k, solve(problems[k], backend))
 
-    workers = workers or os.cpu_count() or 1
-    if workers == 1 or len(problems) < 2 or backend != "compiled":
+    workers = min(workers or os.cpu_count() or 1, len(problems))
+    if workers <= 1 or backend != "compiled":
         return [one(k) for k in range(len(problems))]
+    # Each thread takes the next problem as it finishes one (a shared counter: next() is atomic
+    # under the GIL), rather than a future per problem: a batch's impacts last half a millisecond,
+    # and the pool's bookkeeping and hand-overs per item cost a fifth of that and serialise.
+    results: list = [None] * len(problems)
+    order = itertools.count()
+
+    def worker():
+        while (k := next(order)) < len(problems):
+            results[k] = one(k)
+
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(one, range(len(problems))))
+        for job in [pool.submit(worker) for _ in range(workers)]:
+            job.result()
+    return results
