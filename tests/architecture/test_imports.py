@@ -4,7 +4,7 @@ Every tie between two backhand modules is an arrow:
 
 * an import, at the top of a file or inside a function;
 * a name in a package's lazy table (``_LAZY``: a module and an attribute, imported on first use),
-  as in the package root and in ``backhand.motion``;
+  as in the package root and in ``motion``, ``loads`` and ``trials`` (``backhand.lazy``);
 * a string that is the name of a backhand module (``python -m backhand.cli`` run in a child
   process, a module named in a table).
 

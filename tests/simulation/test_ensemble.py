@@ -1,5 +1,5 @@
 """The ensemble of plausible reconstructions: every member meets the impact conditions and the
-statements of motion.constraints, the same seed gives the same members, and the ranges are the
+statements of trials.constraints, the same seed gives the same members, and the ranges are the
 members' percentiles. The real members (constrained reconstructions, some 35 s each here) are the
 slow tests; the fast set checks the draws and the ranges on prior-only stand-in members."""
 

@@ -1,4 +1,4 @@
-"""The statements of motion.constraints: each penalty is zero while its statement holds and grows
+"""The statements of trials.constraints: each penalty is zero while its statement holds and grows
 by one per tolerance beyond it; the constrained reconstruction meets the impact conditions and
 the statements, checked on the written motion with the independent Newton-Euler joint loads."""
 

@@ -187,9 +187,9 @@ def run_ensemble(trial: Trial, n: int, seed: int = 0, progress: bool = False, bu
             out[key.replace("_range_", "_magnitude_range_")] = percentiles([abs(r[measure]) for r in rows])
     out["ensemble"] = {"members": n, "seed": seed, "percentiles": [5, 50, 95],
                        "uncertainty": {k: {"value": v, "source": why} for k, (v, why) in UNCERTAINTY.items()},
-                       "priors": "each literature prior's mean drawn from its own sd (motion.reconstruct.Priors), "
+                       "priors": "each literature prior's mean drawn from its own sd (trials.reconstruct.Priors), "
                                  f"cut at {CLIP_SD:g} sd",
-                       "constraints": "each member is a constrained reconstruction (motion.constraints); members "
+                       "constraints": "each member is a constrained reconstruction (trials.constraints); members "
                                       f"breaking a statement by more than {ACCEPT_EXCESS:g} tolerances are redrawn",
                        "runs": rows}
     return out
