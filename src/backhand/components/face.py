@@ -27,7 +27,6 @@ point outside the frame itself. Nothing here imports sympy: a racket preset's ch
 impact's weights come before any model.
 """
 
-
 from __future__ import annotations
 
 import math
@@ -92,7 +91,6 @@ def parse_point(text: str) -> tuple[int, int]:
         raise InputError("--point", f"{text!r} is not a stringbed point",
                          "R (row, -1 throat to +1 tip) and C (column) must each be -1, 0 or 1")
     return (r, c)
-
 
 
 # Each particle's friction region of Fig. 3.6, read from the listing's KF1 (P45), KF2 (P46, P48),

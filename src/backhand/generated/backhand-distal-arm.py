@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "44f10fd5bda79c0c"
+SOURCE_HASH = "172ef6a0ecaecf4b"
 N_COORDINATES = 28
 N_OUTPUTS = 117
 N_EVENTS = 1
