@@ -24,9 +24,7 @@ from types import MappingProxyType
 from typing import Any
 
 from backhand.errors import InputError
-from backhand.presets.spec import Schema as Schema
-from backhand.presets.spec import Spec as Spec
-from backhand.presets.spec import near_misses
+from backhand.presets.spec import Schema, near_misses
 
 PRESET_ROOT = resources.files("backhand.presets") / "data"  # the bundled preset files
 
