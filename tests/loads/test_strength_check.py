@@ -4,7 +4,7 @@ hand-built torques whose expected strength limits are computed from Tables 4.10-
 import numpy as np
 import pytest
 
-from backhand.loads.strength_check import AXES, strength_check
+from backhand.loads.strength_check import AXES, strength_capacity, strength_check
 from backhand.player.strength import load_strength, max_voluntary_torque
 
 STRENGTH = load_strength()
@@ -97,3 +97,21 @@ def test_eccentric_torque_meets_the_eccentric_strength():
     assert got["velocity_rad_s"] == pytest.approx(-3.0)
     assert got["max_torque_nm"] > p.t0_nm * p.a_min
     assert got["peak_ratio"] == pytest.approx(p.t0_nm / float(max_voluntary_torque(p, p.theta_opt_rad, -3.0)))
+
+
+def test_capacities_computed_beforehand_give_the_same_check_and_are_the_ones_used():
+    """A run with a prescribed arm computes the maximum voluntary torques while its racket runs:
+    the check must come out the same to the bit, and must read the capacities it is given."""
+    rng = np.random.default_rng(3)
+    time = np.linspace(0.0, 0.05, 41)
+    angles = {n: rng.uniform(-1.0, 1.0, time.size) for n in ANGLES}
+    rates = {n: rng.uniform(-8.0, 8.0, time.size) for n in ANGLES}
+    loads = {n: rng.uniform(-40.0, 40.0, time.size) for n in TORQUES}
+    capacity = strength_capacity(angles, rates, STRENGTH)
+    assert strength_check(time, angles, rates, loads, capacity=capacity) == strength_check(time, angles, rates, loads)
+    stronger = {key: 2.0 * value for key, value in capacity.items()}
+    plain, _ = strength_check(time, angles, rates, loads)
+    doubled, _ = strength_check(time, angles, rates, loads, capacity=stronger)
+    ratios = [(a["peak_ratio"], b["peak_ratio"]) for a, b in zip(plain, doubled, strict=True) if a["peak_ratio"]]
+    assert len(ratios) >= len(AXES)  # (some movements get no torque or none is available: null)
+    assert all(b == pytest.approx(a / 2, rel=1e-12) for a, b in ratios)

@@ -54,8 +54,36 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
+Capacity = dict[tuple[str, str], np.ndarray]  # (angle, movement) -> maximum voluntary torque per sample
+
+
+def _axis_motion(axis: CheckedAxis, angles: dict[str, np.ndarray], rates: dict[str, np.ndarray]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The axis's angle and velocity in 3.4.2's positive sense."""
+    return (axis.sign * np.asarray(angles[axis.angle], dtype=float),
+            axis.sign * np.asarray(rates[axis.angle], dtype=float))
+
+
+def _used_angle(axis: CheckedAxis, p: TorqueParameters, angle: np.ndarray) -> np.ndarray:
+    return np.full_like(angle, p.theta_opt_rad) if axis.at_optimum_angle else angle
+
+
+def strength_capacity(angles: dict[str, np.ndarray], rates: dict[str, np.ndarray],
+                      strength: dict[str, dict[str, TorqueParameters]]) -> Capacity:
+    """Every checked movement's maximum voluntary torque at every sample, in the sense the movement
+    acts (concentric velocity positive); ``strength`` as :func:`load_strength` gives it. It needs the
+    motion alone, so a run with a prescribed arm computes it while its racket is integrated."""
+    out = {}
+    for axis in AXES:
+        angle, velocity = _axis_motion(axis, angles, rates)
+        for movement, sense in ((axis.positive, 1.0), (axis.negative, -1.0)):
+            p = strength[axis.joint][movement]
+            out[axis.angle, movement] = max_voluntary_torque(p, _used_angle(axis, p, angle), sense * velocity)
+    return out
+
+
 def strength_check(time_s, angles: dict[str, np.ndarray], rates: dict[str, np.ndarray], loads,
-                   preset: str | None = None) -> tuple[list[dict], list[str]]:
+                   preset: str | None = None, capacity: Capacity | None = None) -> tuple[list[dict], list[str]]:
     """Per joint movement, the peak ratio of net torque to maximum voluntary torque.
 
     ``angles``, ``rates``: chain angle name -> (m,) values (rad, rad/s); ``loads``: a mapping or
@@ -64,25 +92,21 @@ def strength_check(time_s, angles: dict[str, np.ndarray], rates: dict[str, np.nd
     angle_basis}`` (the joint angle in 3.4.2's sense, the one the strength tables use; the velocity
     positive when concentric for that movement; ``peak_ratio`` 0 and
     ``time_ms`` null when the torque never acts that way, null when torque is demanded where the
-    subject has none) and warnings."""
+    subject has none) and warnings. ``capacity``: :func:`strength_capacity` of the same motion and
+    preset, where it was computed beforehand."""
     time = np.asarray(time_s, dtype=float)
     strength = load_strength(preset)
+    capacity = capacity if capacity is not None else strength_capacity(angles, rates, strength)
     entries, warnings = [], []
     for axis in AXES:
-        angle = axis.sign * np.asarray(angles[axis.angle], dtype=float)
-        velocity = axis.sign * np.asarray(rates[axis.angle], dtype=float)
+        angle, velocity = _axis_motion(axis, angles, rates)
         torque = axis.sign * np.asarray(loads[axis.torque], dtype=float)
         joint_strength = strength[axis.joint]
-        both = None if axis.at_optimum_angle else torque_ratios(angle, velocity, torque, axis.joint, axis.positive,
-                                                                 axis.negative, joint_strength)
+        both = torque_ratios(angle, velocity, torque, axis.joint, axis.positive, axis.negative, joint_strength,
+                             {m: capacity[axis.angle, m] for m in (axis.positive, axis.negative)})
         for movement in (axis.positive, axis.negative):
-            used_angle = (np.full_like(time, joint_strength[movement].theta_opt_rad) if axis.at_optimum_angle
-                          else angle)
-            if both is None:  # the angle is this movement's optimum: the ratios differ per movement
-                parts = torque_ratios(used_angle, velocity, torque, axis.joint, axis.positive, axis.negative,
-                                      joint_strength)[movement]
-            else:
-                parts = both[movement]
+            used_angle = _used_angle(axis, joint_strength[movement], angle)
+            parts = both[movement]
             entry = {"joint": axis.joint, "movement": movement, "peak_ratio": 0.0, "time_ms": None,
                      "torque_nm": 0.0, "max_torque_nm": None, "angle_rad": None, "velocity_rad_s": None,
                      "exceeds": False,
@@ -112,16 +136,9 @@ def demand_ratios(angles: dict[str, np.ndarray], rates: dict[str, np.ndarray], l
     fraction of the maximum voluntary torque in the direction it acts: a smooth, finite measure
     for optimisers. The maximum is floored at ``floor_nm`` (where the subject has none the
     ratio is large, not infinite) and the ratio capped at ``cap``."""
-    out = {}
+    capacity, out = strength_capacity(angles, rates, strength), {}
     for axis in AXES:
-        angle = axis.sign * np.asarray(angles[axis.angle], dtype=float)
-        velocity = axis.sign * np.asarray(rates[axis.angle], dtype=float)
         torque = axis.sign * np.asarray(loads[axis.torque], dtype=float)
-        limits = []
-        for movement, sense in ((axis.positive, 1.0), (axis.negative, -1.0)):
-            p = strength[axis.joint][movement]
-            used = np.full_like(angle, p.theta_opt_rad) if axis.at_optimum_angle else angle
-            limits.append(max_voluntary_torque(p, used, sense * velocity))
-        limit = np.where(torque >= 0, limits[0], limits[1])
+        limit = np.where(torque >= 0, capacity[axis.angle, axis.positive], capacity[axis.angle, axis.negative])
         out[axis.torque] = np.minimum(np.abs(torque) / np.maximum(limit, floor_nm), cap)
     return out

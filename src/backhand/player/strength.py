@@ -316,7 +316,8 @@ def torque_limit_violations(time_s, angle_rad, velocity_rad_s, torque_nm, joint:
 
 
 def torque_ratios(angle_rad, velocity_rad_s, torque_nm, joint: str, movement: str, opposite: str | None = None,
-                  strength: dict[str, TorqueParameters] | None = None) -> dict[str, dict[str, np.ndarray]]:
+                  strength: dict[str, TorqueParameters] | None = None,
+                  capacity: dict[str, np.ndarray] | None = None) -> dict[str, dict[str, np.ndarray]]:
     """Per sample, the net torque as a fraction of the maximum voluntary torque, split by direction.
 
     Same sign convention as :func:`torque_limit_violations`: ``angle_rad``, ``velocity_rad_s`` and
@@ -325,7 +326,9 @@ def torque_ratios(angle_rad, velocity_rad_s, torque_nm, joint: str, movement: st
     ``mask`` marks the samples whose torque acts in that direction, the other arrays hold those
     samples only. Where the subject can produce no torque at all (angle outside the parabola, or
     concentric faster than w_max) and some is demanded, the ratio is ``inf``.
-    ``strength``: one joint's movements (default: the bundled preset's)."""
+    ``strength``: one joint's movements (default: the bundled preset's). ``capacity``: movement ->
+    its maximum voluntary torque at every sample, where that was computed beforehand (the same
+    elementwise function, so the same numbers)."""
     joint, movement = movement_key(joint, movement)
     opposite = OPPOSITE.get(movement) if opposite is None else movement_key(joint, opposite)[1]
     strength = strength if strength is not None else load_strength()[joint]
@@ -336,7 +339,8 @@ def torque_ratios(angle_rad, velocity_rad_s, torque_nm, joint: str, movement: st
         along = sign * torque > 0
         magnitude = sign * torque[along]
         speed = sign * velocity[along]
-        limit = max_voluntary_torque(strength[name], angle[along], speed)
+        limit = (capacity[name][along] if capacity is not None
+                 else max_voluntary_torque(strength[name], angle[along], speed))
         with np.errstate(divide="ignore"):
             ratio = np.where(limit > 0, magnitude / np.where(limit > 0, limit, 1.0), np.inf)
         out[name] = {"mask": along, "ratio": ratio, "torque_nm": magnitude, "max_torque_nm": limit,

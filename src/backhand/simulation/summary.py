@@ -8,11 +8,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from backhand.loads.strength_check import strength_check
+from backhand.loads.strength_check import Capacity, strength_capacity, strength_check
 from backhand.mechanics.model import Columns, columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
 from backhand.motion.columns import INDEX
+from backhand.player.strength import load_strength
 from backhand.presets.players import canonical
 from backhand.simulation.preparation import co_contraction, grip_force_at_impact
 from backhand.simulation.racket_group import grip_rotation
@@ -21,14 +22,23 @@ from backhand.simulation.setup import Setup
 IMPACT_WINDOW_S = 0.015  # s: "the greatest difference ... occurred in the first 15 ms" (6.4.3)
 
 
-def strength_summary(chain: ChainState, series: Columns, warnings: list[str],
-                     preset: str | None = None) -> dict[str, Any]:
-    """``torque_limit_violations``: every checked joint movement's peak torque ratio (6.2.5)
-    against the strength ``preset`` (the player's; default the thesis subject's)."""
+def _angles_and_rates(chain: ChainState) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     values, rates, _ = chain.inputs
-    angles = {name: values[:, i] for name, i in INDEX.items()}
-    speeds = {name: rates[:, i] for name, i in INDEX.items()}
-    entries, notes = strength_check(np.asarray(series["time_s"]), angles, speeds, series, preset)
+    return {name: values[:, i] for name, i in INDEX.items()}, {name: rates[:, i] for name, i in INDEX.items()}
+
+
+def chain_strength(chain: ChainState, preset: str | None = None) -> Capacity:
+    """The maximum voluntary torques of the strength check along ``chain``'s motion."""
+    return strength_capacity(*_angles_and_rates(chain), load_strength(preset))
+
+
+def strength_summary(chain: ChainState, series: Columns, warnings: list[str],
+                     preset: str | None = None, capacity: Capacity | None = None) -> dict[str, Any]:
+    """``torque_limit_violations``: every checked joint movement's peak torque ratio (6.2.5)
+    against the strength ``preset`` (the player's; default the thesis subject's); ``capacity``:
+    :func:`chain_strength` of the same, where the run computed it beforehand."""
+    angles, speeds = _angles_and_rates(chain)
+    entries, notes = strength_check(np.asarray(series["time_s"]), angles, speeds, series, preset, capacity)
     warnings.extend(notes)
     exceeded = [f"{e['joint']} {e['movement']}" for e in entries if e["exceeds"]]
     return {"torque_limit_violations": entries, "torque_limits_exceeded": exceeded}

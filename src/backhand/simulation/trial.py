@@ -54,6 +54,7 @@ from backhand.simulation.s_mod_score import racket_kinematics
 from backhand.simulation.setup import Setup, grid_rows, prepare, subject_body, time_grid, trial_parameters
 from backhand.simulation.summary import (
     arm_summary,
+    chain_strength,
     distal_angles,
     impact_separation,
     loading_summary,
@@ -169,9 +170,11 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
                 no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
                 no_ball_fore = no_ball_out["series"]
             no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
-        # The muscles' geometry needs only the motion: with the arm prescribed, while the racket runs.
+        # The muscles' geometry and the strength check's capacities need only the motion: with the
+        # arm prescribed, they are computed while the racket runs.
         muscle_run = (prepared_muscles(setup, chain, samples)
                       if setup.parameters["options.muscles"] and not torque_driven else None)
+        capacity = None if torque_driven else chain_strength(chain, setup.strength)
         if racket_job is not None:
             racket_out = racket_job.result()
             timings["racket_s"] = time.perf_counter() - started
@@ -193,7 +196,7 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     if racket is not None:
         columns.update({c: v for c, v in racket.items() if c != "time_s" and not c.startswith(("wobbling_", "bone_"))})
     summary = loading_summary(setup, columns, racket_out)
-    summary.update(strength_summary(chain, columns, summary["warnings"], setup.strength))
+    summary.update(strength_summary(chain, columns, summary["warnings"], setup.strength, capacity))
     if no_ball_series is not None:
         summary.update(impact_separation(summary, no_ball_series))
     summary.update(arm_summary(setup, columns, no_ball_series, racket_out, summary["warnings"]))
