@@ -17,6 +17,7 @@ masses; any of them can be overridden by path (``racket.stringbed.initial_tensio
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections import OrderedDict
@@ -131,6 +132,27 @@ def prescribed_chain(motion, end_s: float, sample_s: float, params: ChainParamet
     return entry[1:]
 
 
+_HELPERS = threading.local()  # per calling thread: its racket's thread
+
+
+def _forget_helpers() -> None:
+    global _HELPERS  # a forked child (a sweep's worker process) has none of its parent's threads
+    _HELPERS = threading.local()
+
+
+os.register_at_fork(after_in_child=_forget_helpers)
+
+
+def racket_thread() -> ThreadPoolExecutor:
+    """The calling thread's helper, on which a run's racket integrates, kept for its next run:
+    starting a thread took some 0.15 ms of every run, before the racket could start. One per
+    calling thread, so that runs on several threads (a Dask worker's) never wait for each other."""
+    pool = getattr(_HELPERS, "pool", None)
+    if pool is None:
+        pool = _HELPERS.pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="backhand-racket")
+    return pool
+
+
 def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     """Run a prepared setup. With ``no_ball_baseline`` (and a ball and racket in the run) the racket
     group is also solved without the ball, beside the run with it, for the ``no_ball_*`` and
@@ -154,30 +176,29 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     load_models(setup)  # before any thread: one compiler at a time
     method = setup.options["options.joint_load_method"]
     racket_out, no_ball_out, no_ball_series = {}, {}, None
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        started = time.perf_counter()
-        racket_job = None
-        if with_racket:
-            racket_job = pool.submit(run_group, setup, chain_fine, "compiled", prepare_group(setup, chain_fine))
-        upper = run_wobbling(setup, chain_fine, "upper_arm")
-        fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
-        timings["wobbling_s"] = time.perf_counter() - started
-        if baseline:
-            no_ball_out = run_group(without_ball(setup), chain_fine)
-            timings["no_ball_racket_s"] = time.perf_counter() - started
-            no_ball_chain, no_ball_fore = chain, fore
-            if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
-                no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
-                no_ball_fore = no_ball_out["series"]
-            no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
-        # The muscles' geometry and the strength check's capacities need only the motion: with the
-        # arm prescribed, they are computed while the racket runs.
-        muscle_run = (prepared_muscles(setup, chain, samples)
-                      if setup.parameters["options.muscles"] and not torque_driven else None)
-        capacity = None if torque_driven else chain_strength(chain, setup.strength)
-        if racket_job is not None:
-            racket_out = racket_job.result()
-            timings["racket_s"] = time.perf_counter() - started
+    started = time.perf_counter()
+    racket_job = None
+    if with_racket:
+        racket_job = racket_thread().submit(run_group, setup, chain_fine, "compiled", prepare_group(setup, chain_fine))
+    upper = run_wobbling(setup, chain_fine, "upper_arm")
+    fore = None if torque_driven else run_wobbling(setup, chain_fine, "forearm")
+    timings["wobbling_s"] = time.perf_counter() - started
+    if baseline:
+        no_ball_out = run_group(without_ball(setup), chain_fine)
+        timings["no_ball_racket_s"] = time.perf_counter() - started
+        no_ball_chain, no_ball_fore = chain, fore
+        if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
+            no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
+            no_ball_fore = no_ball_out["series"]
+        no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
+    # The muscles' geometry and the strength check's capacities need only the motion: with the
+    # arm prescribed, they are computed while the racket runs.
+    muscle_run = (prepared_muscles(setup, chain, samples)
+                  if setup.parameters["options.muscles"] and not torque_driven else None)
+    capacity = None if torque_driven else chain_strength(chain, setup.strength)
+    if racket_job is not None:
+        racket_out = racket_job.result()
+        timings["racket_s"] = time.perf_counter() - started
     racket = racket_out.get("series")
     if racket is not None and len(racket["time_s"]) != len(samples):
         raise RuntimeError("racket samples do not match the output grid")
