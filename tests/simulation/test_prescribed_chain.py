@@ -50,3 +50,35 @@ def test_a_run_of_a_kept_motion_gives_the_first_runs_numbers():
     first, second = sim.simulate(setup), sim.simulate(setup)
     assert first.summary["mijf_n"] == second.summary["mijf_n"]
     assert np.array_equal(first.series.to_numpy(), second.series.to_numpy(), equal_nan=True)
+
+
+def test_a_kept_chain_keeps_what_is_derived_from_it_and_a_writable_one_does_not():
+    from backhand.motion.chain import chain_state_from_motion
+
+    motion, params = StillMotion(0.2), ChainParameters.listing()
+    kept = sim.prescribed_chain(motion, 0.02, 0.0005, params)[0]
+    made = []
+    def make():
+        made.append(1)
+        return len(made)
+    assert kept.derived("count", make) == kept.derived("count", make) == 1
+    writable = chain_state_from_motion(motion, kept.time.copy(), params)
+    assert writable.derived("count", make) == 2 and writable.derived("count", make) == 3
+
+
+def test_the_racket_s_inputs_from_a_kept_chain_are_those_made_afresh():
+    from backhand.motion.chain import chain_state_from_motion
+    from backhand.simulation.racket_group import racket_problem
+    from backhand.simulation.wobbling import wobbling_problem
+
+    setup = sim.prepare(36, end_ms=10.0)
+    kept = sim.prescribed_chain(setup.trial.motion, setup.end_s, setup.sample_s, setup.chain)[0]
+    afresh = chain_state_from_motion(setup.trial.motion, kept.time.copy(), setup.chain)
+    for make in (lambda c: racket_problem(setup, c).problem, lambda c: wobbling_problem(setup, c, "forearm")):
+        first, again, fresh = make(kept), make(kept), make(afresh)
+        assert first.inputs.columns.keys() == fresh.inputs.columns.keys()
+        for name, values in fresh.inputs.columns.items():
+            assert np.array_equal(first.inputs.columns[name], values), name
+            assert first.inputs.columns[name] is again.inputs.columns[name]  # made once
+            assert not first.inputs.columns[name].flags.writeable
+        assert first.inputs.columns is not again.inputs.columns  # each run's own mapping

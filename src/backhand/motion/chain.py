@@ -21,7 +21,9 @@ G = -9.81). All functions are vectorised over an array of m time samples.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -172,6 +174,18 @@ class ChainState:
     points: dict[str, PointKinematics]
     inputs: tuple[np.ndarray, np.ndarray, np.ndarray]
     params: ChainParameters
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def derived(self, key, make: Callable[[], Any]) -> Any:
+        """``make()``, a quantity of this motion alone, kept with the state while it is shared
+        (read-only, as a kept chain is: a sweep's runs over rackets or impacts all need it). A
+        writable state may still change, so its quantity is made every time."""
+        if self.time.flags.writeable:
+            return make()
+        try:
+            return self._derived[key]
+        except KeyError:
+            return self._derived.setdefault(key, make())  # two threads may both make it: one is kept
 
     def point(self, body: str, offset) -> PointKinematics:
         """Kinematics of a point fixed in ``body`` at ``offset`` (body axes, from its origin)."""

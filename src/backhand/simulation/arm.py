@@ -40,7 +40,7 @@ from backhand.presets.run_defaults import defaults
 from backhand.simulation import preparation
 from backhand.simulation.preparation import quintic_up
 from backhand.simulation.racket_group import global_ball_velocity, racket_problem
-from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
+from backhand.simulation.setup import INPUT_DT, Setup, gravity_magnitude, prescribed_base
 from backhand.simulation.wobbling import wobbling_problem
 
 ARM_PARAMETERS = ("lower_limit_rad", "upper_limit_rad", "passive_stiffness_nm", "passive_exponent_per_rad",
@@ -119,7 +119,8 @@ def distal_problem(setup: Setup, chain: ChainState) -> DistalProblem:
     values.update(dict(zip(tissue.model.parameters, tissue.parameters.tolist(), strict=True)))
 
     q, qd, qdd = chain.inputs
-    columns = base_inputs(forearm_base(chain), chain.points["elbow"], gravity_magnitude(setup))
+    columns = prescribed_base(chain, "forearm_base", gravity_magnitude(setup),
+                              lambda: (forearm_base(chain), chain.points["elbow"]))
     for joint in JOINTS:
         if joint.angle not in free:
             i = INDEX[joint.angle]

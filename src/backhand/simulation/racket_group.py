@@ -23,7 +23,7 @@ from backhand.presets.racket import (
     stringbed_geometry,
 )
 from backhand.simulation.preparation import grip_factor, scaled_grip
-from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
+from backhand.simulation.setup import INPUT_DT, Setup, gravity_magnitude, prescribed_base
 from backhand.trials.trial_file import Trial
 
 
@@ -125,7 +125,8 @@ def racket_problem(setup: Setup, chain: ChainState) -> RacketProblem:
     hand = chain.bodies["hand"]
     hand_com = chain.points["hand_com"]
     grip_ramp = setup.grip["ramp_s"]
-    plan = InputPlan(columns=base_inputs(hand, hand_com, gravity_magnitude(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
+    columns = prescribed_base(chain, "hand", gravity_magnitude(setup), lambda: (hand, hand_com))
+    plan = InputPlan(columns=columns, grid_t0=0.0, grid_dt=INPUT_DT)
     plan.ramps = {
         "ramp.ball_force": Ramp(0.0, setup.ball["force_ramp_s"]),
         "ramp.grip_initial": Ramp(0.0, grip_ramp, QUINTIC_DOWN),

@@ -4,6 +4,7 @@ set (every path ``backhand parameters`` lists), and the time grid of the arm's m
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ import numpy as np
 from backhand.components import face
 from backhand.components.face import Impact
 from backhand.errors import InputError
-from backhand.motion.chain import ChainParameters
+from backhand.motion.chain import BodyKinematics, ChainParameters, ChainState, PointKinematics
 from backhand.muscles.model import check_model as check_muscle_model
 from backhand.muscles.model import muscle_parameters
 from backhand.player.subject_file import SubjectFiles, load_subject_files, subject_segments
@@ -77,6 +78,20 @@ def base_inputs(body, origin, gravity_m_s2: float) -> dict[str, np.ndarray]:
         columns[f"base.origin_velocity_rate_{axis}"] = rate[:, i]
         columns[f"gravity.{axis}"] = gravity[:, i]
     return columns
+
+
+def prescribed_base(chain: ChainState, name: str, gravity_m_s2: float,
+                    base: Callable[[], tuple[BodyKinematics, PointKinematics]]) -> dict[str, np.ndarray]:
+    """:func:`base_inputs` of a body the chain prescribes (``base()``: the body and the point its
+    inputs are taken at; ``name`` says which), made once per kept chain (:meth:`ChainState.derived`)
+    and handed out as a new mapping of read-only arrays."""
+    def make() -> dict[str, np.ndarray]:
+        columns = base_inputs(*base(), gravity_m_s2)
+        for values in columns.values():
+            values.flags.writeable = False
+        return columns
+
+    return dict(chain.derived(("base_inputs", name, gravity_m_s2), make))
 
 
 @dataclass

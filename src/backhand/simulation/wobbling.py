@@ -6,14 +6,15 @@ from backhand.mechanics.model import Columns, InputPlan
 from backhand.mechanics.problem import Problem, Settings, solve
 from backhand.models.backhand import model
 from backhand.motion.chain import ChainState
-from backhand.simulation.setup import INPUT_DT, Setup, base_inputs, gravity_magnitude
+from backhand.simulation.setup import INPUT_DT, Setup, gravity_magnitude, prescribed_base
 
 
 def wobbling_problem(setup: Setup, chain: ChainState, segment: str) -> Problem:
     m = model("backhand-wobbling-mass")
-    body = chain.bodies[segment]
     length = {"upper_arm": setup.chain.upper_arm_length_m, "forearm": setup.chain.forearm_length_m}[segment]
-    plan = InputPlan(columns=base_inputs(body, body.origin, gravity_magnitude(setup)), grid_t0=0.0, grid_dt=INPUT_DT)
+    columns = prescribed_base(chain, segment, gravity_magnitude(setup),
+                              lambda: (chain.bodies[segment], chain.bodies[segment].origin))
+    plan = InputPlan(columns=columns, grid_t0=0.0, grid_dt=INPUT_DT)
     values = {f"wobbling.{k}": v for k, v in setup.wobbling[segment].items()} | {"wobbling.length_m": length}
     # The listing starts the tissue 10 micrometres off the bone: the spring direction is then defined.
     y0 = m.state({"wobbling.end_x": 1e-5, "wobbling.end_y": 1e-5, "wobbling.end_z": 1e-5})
