@@ -90,6 +90,16 @@ def test_output_columns_are_the_output_frame():
     np.testing.assert_array_equal(rebuilt.to_numpy(), frame.to_numpy())
 
 
+def test_frames_of_the_same_names_share_labels_but_not_a_name_given_to_them():
+    arrays = {"time_s": np.arange(3.0), "force_n": np.ones(3)}
+    first, second = results_frame(arrays), results_frame(dict(arrays))
+    assert list(first.columns) == list(second.columns) == ["time_s", "force_n"]
+    first.columns.name = "quantity"
+    assert second.columns.name is None and results_frame(arrays).columns.name is None
+    first["extra"] = 2.0
+    assert list(second.columns) == ["time_s", "force_n"]
+
+
 def test_derivatives_at_many_points_are_the_one_point_derivatives(impact):
     """One compiled call for many (time, state, parameters) points, broadcast, gives the reference
     backend's derivative (sympy's own expressions) at each."""

@@ -17,6 +17,7 @@ import time
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +46,20 @@ def results_frame(columns: Columns) -> pd.DataFrame:
     """A results frame from name -> (rows,) float array. Inside a run results pass as such
     mappings: pandas reads one column in about 40 us and builds a frame from a mapping of a
     hundred columns in about a millisecond, from one two-dimensional array in a tenth of that."""
-    return pd.DataFrame(np.column_stack(list(columns.values())), columns=list(columns))
+    return pd.DataFrame(np.column_stack(list(columns.values())), columns=column_index(tuple(columns)))
+
+
+def column_index(names: tuple[str, ...]) -> pd.Index:
+    """The column labels of a results frame: pandas builds its string index from a list in 70 us
+    for a trial's 300 columns (20 us for three), three times the frame itself, so the labels are
+    made once per set of names (runs of one kind share them) and each frame gets its own view
+    (the labels shared; a name given to one frame's index stays its own)."""
+    return _labels(names).view()
+
+
+@lru_cache(maxsize=64)
+def _labels(names: tuple[str, ...]) -> pd.Index:
+    return pd.Index(names)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from backhand.components.face import POINTS, Impact
 from backhand.components.frame import frame_parameters
 from backhand.errors import InputError
 from backhand.mechanics.assembly import FORMULATIONS
-from backhand.mechanics.model import InputPlan, Ramp
+from backhand.mechanics.model import InputPlan, Ramp, column_index
 from backhand.mechanics.problem import Phase, Problem, Settings, Solution, solve, solve_batch
 from backhand.models.backhand import formulation_key
 from backhand.models.rigs import model
@@ -165,7 +165,7 @@ class StringbedImpact:
             "rebound_angle_deg": float(math.degrees(math.atan2(v_tangent, v[1]))),
             "speed_within_fitted_range": speed_in_fitted_range(self.ball, self.normal_speed),
             "trace": pd.DataFrame(np.column_stack([trace["time_s"], trace["ball_force_n"], deflection]),
-                                  columns=["time_s", "ball_force_n", "string_deflection_m"]),
+                                  columns=column_index(("time_s", "ball_force_n", "string_deflection_m"))),
         }
 
 
