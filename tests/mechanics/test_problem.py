@@ -50,6 +50,34 @@ def test_batch_equals_single_calls(impact):
     assert all(a > b for a, b in zip(times, times[1:], strict=False))
 
 
+def test_a_batch_of_problems_made_on_its_threads_is_the_batch_of_values(impact):
+    sets = [{"racket.stringbed.initial_tension_n": t} for t in (650.0, 780.0, 900.0)]
+    made = []
+
+    def maker(values):
+        def make():
+            made.append(values)
+            return impact.problem.with_parameters(values)
+        return make
+
+    lazy = solve_batch(impact.problem, [maker(v) for v in sets], workers=2)
+    eager = solve_batch(impact.problem, sets, workers=2)
+    assert len(made) == len(sets)
+    for a, b in zip(lazy, eager, strict=True):
+        np.testing.assert_array_equal(a.final_state, b.final_state)
+
+
+def test_a_batch_refuses_a_bad_racket_before_any_run(impact, monkeypatch):
+    from backhand.errors import InputError
+
+    runs = []
+    monkeypatch.setattr(experiments, "solve_batch", lambda *a, **k: runs.append(1))
+    with pytest.raises(InputError, match="pin_from_butt"):
+        experiments.stringbed_impact_batch(impact, [{"stringbed.initial_tension_n": 700.0},
+                                                    {"frame.pin_from_butt_m": 5.0}])
+    assert not runs
+
+
 def test_summaries_from_a_batch_match_the_public_call(impact):
     overrides = [{"stringbed.initial_tension_n": 700.0}, {"stringbed.centre_main_stiffness_n_m": 1.2e5}]
     batch = experiments.stringbed_impact_batch(impact, overrides)

@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "172ef6a0ecaecf4b"
+SOURCE_HASH = "32fb2150163f3ea6"
 N_COORDINATES = 28
 N_OUTPUTS = 117
 N_EVENTS = 1

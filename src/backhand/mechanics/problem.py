@@ -271,19 +271,24 @@ def _reference_phase(problem: Problem, p, y, t0, phase: Phase, origin):
     return ts, ys, t_stop, np.asarray(y_stop, float), (phase.until if fired else None), n_rhs, None
 
 
-def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float] | Problem], backend: str = "compiled",
-                workers: int | None = None, then: Callable[[int, Solution], Any] | None = None) -> list:
+def solve_batch(problem: Problem, parameter_sets: Sequence[Mapping[str, float] | Problem | Callable[[], Problem]],
+                backend: str = "compiled", workers: int | None = None,
+                then: Callable[[int, Solution], Any] | None = None) -> list:
     """One problem solved for many sets of run-time parameter values (names checked before any
-    run; a prepared variant of the problem may stand for a set), one integration per thread on
+    run; a prepared variant of the problem may stand for a set, or a function that makes one from
+    values already checked, called on the thread that solves it), one integration per thread on
     every core: the compiled integrator releases the GIL. ``then(index, solution)``, when given,
     runs in the worker too and its results are returned instead of the solutions."""
-    problems = [p if isinstance(p, Problem) else problem.with_parameters(p) for p in parameter_sets]
+    problem.packed_inputs  # noqa: B018 (pack once, before the threads share them)
+    problems = [p if isinstance(p, Problem) or callable(p) else problem.with_parameters(p) for p in parameter_sets]
     for p in problems:
-        p.packed_inputs  # noqa: B018 (pack each once, before the threads share them)
+        if isinstance(p, Problem):
+            p.packed_inputs  # noqa: B018
     finish = then or (lambda _, solution: solution)
 
     def one(k: int):
-        return finish(k, solve(problems[k], backend))
+        made = problems[k] if isinstance(problems[k], Problem) else problems[k]()
+        return finish(k, solve(made, backend))
 
     workers = min(workers or os.cpu_count() or 1, len(problems))
     if workers <= 1 or backend != "compiled":

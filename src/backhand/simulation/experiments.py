@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -141,7 +142,10 @@ class StringbedImpact:
 
     def with_racket(self, overrides: dict) -> StringbedImpact:
         """The same impact with racket preset values changed (paths as in the preset, validated)."""
-        racket = racket_with(self.racket, overrides)
+        return self.with_checked_racket(racket_with(self.racket, overrides))
+
+    def with_checked_racket(self, racket: Preset) -> StringbedImpact:
+        """The same impact with another racket preset, already validated (:func:`racket_with`)."""
         values = racket_values(racket, self.point)
         return replace(self, problem=self.problem.with_parameters(
             {k: v for k, v in values.items() if k in self.problem.model.parameter_index}), racket=racket)
@@ -220,9 +224,18 @@ def stringbed_impact(racket_name: str, point: tuple[int, int], speed: float, ang
 def stringbed_impact_batch(impact: StringbedImpact, racket_overrides: list[dict],
                            workers: int | None = None) -> list[dict]:
     """One prepared impact for many sets of racket values (all validated before any run), on every
-    core: each thread solves and summarises its impacts (integration and outputs release the GIL)."""
-    variants = [impact.with_racket(o) for o in racket_overrides]  # validated before any run
-    return solve_batch(impact.problem, [v.problem for v in variants], workers=workers,
+    core: each thread makes, solves and summarises its impacts (integration and outputs release the
+    GIL). Making a variant's problem is a fifth of an impact's time, all of it Python: made on the
+    threads, the first impacts integrate while the next are made, where made beforehand the second
+    core waited for all of them."""
+    rackets = [racket_with(impact.racket, o) for o in racket_overrides]  # validated before any run
+    variants: list[StringbedImpact | None] = [None] * len(rackets)
+
+    def make(k: int) -> Problem:
+        variants[k] = impact.with_checked_racket(rackets[k])
+        return variants[k].problem
+
+    return solve_batch(impact.problem, [partial(make, k) for k in range(len(rackets))], workers=workers,
                        then=lambda k, solution: variants[k].summarise(solution))
 
 
