@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from backhand.errors import InputError
-from backhand.mechanics.model import Columns, columns
+from backhand.mechanics.model import Columns, columns, results_frame
 
 POINT = ("racket_point_x_m", "racket_point_y_m", "racket_point_z_m")
 ANGLES = ("hand_racket_angle_1_rad", "hand_racket_angle_2_rad", "hand_racket_angle_3_rad")
@@ -41,7 +41,7 @@ def racket_kinematics(chain, series: Columns | pd.DataFrame) -> pd.DataFrame:
     for name, source in zip(ANGLES, ("racket_handle_angle_3_rad", "racket_handle_angle_2_rad",
                                      "racket_handle_angle_1_rad"), strict=True):
         out[name] = np.asarray(series[source])[rows]
-    return pd.DataFrame(out)
+    return results_frame(out)
 
 
 def s_mod(simulated: pd.DataFrame, performance: pd.DataFrame, contact_time_ms: tuple[float, float] | None,
