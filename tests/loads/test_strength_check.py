@@ -108,10 +108,14 @@ def test_capacities_computed_beforehand_give_the_same_check_and_are_the_ones_use
     rates = {n: rng.uniform(-8.0, 8.0, time.size) for n in ANGLES}
     loads = {n: rng.uniform(-40.0, 40.0, time.size) for n in TORQUES}
     capacity = strength_capacity(angles, rates, STRENGTH)
-    assert strength_check(time, angles, rates, loads, capacity=capacity) == strength_check(time, angles, rates, loads)
+    plain = strength_check(time, angles, rates, loads)
+    assert strength_check(time, angles, rates, loads, capacity=capacity) == plain
+    # a torque-driven run has the prescribed joints' beforehand, the free joints' after its run
+    prescribed = strength_capacity(angles, rates, STRENGTH, tuple(a for a in AXES if a.joint != "wrist"))
+    assert len(prescribed) == 2 * (len(AXES) - 2)
+    assert strength_check(time, angles, rates, loads, capacity=prescribed) == plain
     stronger = {key: 2.0 * value for key, value in capacity.items()}
-    plain, _ = strength_check(time, angles, rates, loads)
     doubled, _ = strength_check(time, angles, rates, loads, capacity=stronger)
-    ratios = [(a["peak_ratio"], b["peak_ratio"]) for a, b in zip(plain, doubled, strict=True) if a["peak_ratio"]]
+    ratios = [(a["peak_ratio"], b["peak_ratio"]) for a, b in zip(plain[0], doubled, strict=True) if a["peak_ratio"]]
     assert len(ratios) >= len(AXES)  # (some movements get no torque or none is available: null)
     assert all(b == pytest.approx(a / 2, rel=1e-12) for a, b in ratios)

@@ -69,12 +69,13 @@ def _used_angle(axis: CheckedAxis, p: TorqueParameters, angle: np.ndarray) -> np
 
 
 def strength_capacity(angles: dict[str, np.ndarray], rates: dict[str, np.ndarray],
-                      strength: dict[str, dict[str, TorqueParameters]]) -> Capacity:
-    """Every checked movement's maximum voluntary torque at every sample, in the sense the movement
+                      strength: dict[str, dict[str, TorqueParameters]],
+                      axes: tuple[CheckedAxis, ...] = AXES) -> Capacity:
+    """Each checked movement's maximum voluntary torque at every sample, in the sense the movement
     acts (concentric velocity positive); ``strength`` as :func:`load_strength` gives it. It needs the
-    motion alone, so a run with a prescribed arm computes it while its racket is integrated."""
+    motion alone, so a run computes it for the joints it prescribes while its racket is integrated."""
     out = {}
-    for axis in AXES:
+    for axis in axes:
         angle, velocity = _axis_motion(axis, angles, rates)
         for movement, sense in ((axis.positive, 1.0), (axis.negative, -1.0)):
             p = strength[axis.joint][movement]
@@ -93,10 +94,12 @@ def strength_check(time_s, angles: dict[str, np.ndarray], rates: dict[str, np.nd
     positive when concentric for that movement; ``peak_ratio`` 0 and
     ``time_ms`` null when the torque never acts that way, null when torque is demanded where the
     subject has none) and warnings. ``capacity``: :func:`strength_capacity` of the same motion and
-    preset, where it was computed beforehand."""
+    preset, for some or all of the axes, where it was computed beforehand."""
     time = np.asarray(time_s, dtype=float)
     strength = load_strength(preset)
-    capacity = capacity if capacity is not None else strength_capacity(angles, rates, strength)
+    given = capacity or {}
+    missing = tuple(axis for axis in AXES if (axis.angle, axis.positive) not in given)
+    capacity = given | strength_capacity(angles, rates, strength, missing)
     entries, warnings = [], []
     for axis in AXES:
         angle, velocity = _axis_motion(axis, angles, rates)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from backhand.loads.strength_check import Capacity, strength_capacity, strength_check
+from backhand.loads.strength_check import AXES, Capacity, strength_capacity, strength_check
 from backhand.mechanics.model import Columns, columns
 from backhand.motion import rotations
 from backhand.motion.chain import ChainState
@@ -27,9 +27,11 @@ def _angles_and_rates(chain: ChainState) -> tuple[dict[str, np.ndarray], dict[st
     return {name: values[:, i] for name, i in INDEX.items()}, {name: rates[:, i] for name, i in INDEX.items()}
 
 
-def chain_strength(chain: ChainState, preset: str | None = None) -> Capacity:
-    """The maximum voluntary torques of the strength check along ``chain``'s motion."""
-    return strength_capacity(*_angles_and_rates(chain), load_strength(preset))
+def chain_strength(chain: ChainState, preset: str | None = None, free: tuple[str, ...] = ()) -> Capacity:
+    """The maximum voluntary torques of the strength check along ``chain``'s motion, but for the
+    axes of the ``free`` (torque-driven) angles, whose motion is the run's own."""
+    return strength_capacity(*_angles_and_rates(chain), load_strength(preset),
+                             tuple(axis for axis in AXES if axis.angle not in free))
 
 
 def strength_summary(chain: ChainState, series: Columns, warnings: list[str],

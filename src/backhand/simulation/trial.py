@@ -191,11 +191,11 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
             no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
             no_ball_fore = no_ball_out["series"]
         no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
-    # The muscles' geometry and the strength check's capacities need only the motion: with the
-    # arm prescribed, they are computed while the racket runs.
+    # The muscles' geometry and the strength check's capacities need only the motion: where the
+    # arm is prescribed, they are computed while the racket runs.
     muscle_run = (prepared_muscles(setup, chain, samples)
                   if setup.parameters["options.muscles"] and not torque_driven else None)
-    capacity = None if torque_driven else chain_strength(chain, setup.strength)
+    capacity = chain_strength(chain, setup.strength, free_joints(setup) if torque_driven else ())
     if racket_job is not None:
         racket_out = racket_job.result()
         timings["racket_s"] = time.perf_counter() - started
