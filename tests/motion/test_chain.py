@@ -102,6 +102,35 @@ def test_a_state_at_some_of_its_samples_is_the_state_computed_there():
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
 
 
+def _same_state(a, b):
+    for name, body in a.bodies.items():
+        for field in ("rotation", "angular_velocity", "angular_acceleration"):
+            np.testing.assert_array_equal(getattr(b.bodies[name], field), getattr(body, field), err_msg=name)
+        np.testing.assert_array_equal(b.bodies[name].origin.position, body.origin.position, err_msg=name)
+    for name, point in a.points.items():
+        for field in ("position", "velocity", "acceleration"):
+            np.testing.assert_array_equal(getattr(b.points[name], field), getattr(point, field), err_msg=name)
+
+
+def test_a_chain_that_shares_the_upper_arm_of_another_is_the_chain_computed_whole():
+    """A torque-driven run's chain takes the prescribed chain's thorax and upper arm where the
+    two agree there: the same numbers to the bit; where they do not agree, nothing is taken."""
+    t = np.linspace(0.0, 1.0, 21)
+    prescribed = _state(t)
+    q, qd, qdd = (a.copy() for a in prescribed.inputs)
+    for a in (q, qd, qdd):
+        a[:, 11:] += 0.1 * np.sin(3 * t)[:, None]  # the forearm's rotation and the wrist change
+    whole, shared = chain_state(t, q, qd, qdd, prescribed.params), chain_state(t, q, qd, qdd, prescribed.params,
+                                                                                upper=prescribed)
+    _same_state(whole, shared)
+    assert shared.bodies["upper_arm"] is prescribed.bodies["upper_arm"]
+    assert not np.array_equal(shared.bodies["hand"].rotation, prescribed.bodies["hand"].rotation)
+    q[:, 7] += 0.2  # now the shoulder differs too: the upper arm must be computed
+    moved = chain_state(t, q, qd, qdd, prescribed.params, upper=prescribed)
+    assert moved.bodies["upper_arm"] is not prescribed.bodies["upper_arm"]
+    _same_state(chain_state(t, q, qd, qdd, prescribed.params), moved)
+
+
 @pytest.mark.parametrize("shape", [(3,), (200, 3), (4, 5, 3)])
 def test_the_chains_cross_product_is_numpys_to_the_bit(shape):
     rng = np.random.default_rng(7)

@@ -238,28 +238,25 @@ def _as_inputs(time, values, rates, accelerations):
     return t, out
 
 
-def chain_state(time, values, rates, accelerations, params: ChainParameters | None = None) -> ChainState:
+def chain_state(time, values, rates, accelerations, params: ChainParameters | None = None,
+                upper: ChainState | None = None) -> ChainState:
     """The chain's kinematics from the 14 prescribed inputs and their first two derivatives.
 
-    ``values``, ``rates``, ``accelerations``: (m, 14) in the canonical order, SI units."""
+    ``values``, ``rates``, ``accelerations``: (m, 14) in the canonical order, SI units. ``upper``:
+    a chain at the same times, whose thorax and upper arm are taken instead of computed again where
+    its thorax and shoulder inputs and parameters are these (a torque-driven run's chain differs
+    from the prescribed one from the elbow on)."""
     params = params or ChainParameters.listing()
     t, (q, qd, qdd) = _as_inputs(time, values, rates, accelerations)
     m = len(t)
-    zero = np.zeros((m, 3))
-    eye = np.broadcast_to(np.eye(3), (m, 3, 3))
-
-    centre = PointKinematics(q[:, THORAX_POSITION], qd[:, THORAX_POSITION], qdd[:, THORAX_POSITION])
-    r_int, w_int, a_int = rotations.compose(eye, zero, zero, q[:, THORAX_ANGLES], qd[:, THORAX_ANGLES],
-                                            qdd[:, THORAX_ANGLES])
-    thorax_frame = BodyKinematics(r_int, w_int, a_int, centre)
-    # The fixed INTNA -> A rotation adds no angular velocity.
-    thorax = BodyKinematics(r_int @ THORAX_FIXED_ROTATION, w_int, a_int, centre)
-    shoulder = thorax.point([params.thorax_to_shoulder_m, 0.0, 0.0])
-
-    r_b, w_b, a_b = rotations.compose(thorax.rotation, w_int, a_int, q[:, SHOULDER], qd[:, SHOULDER],
-                                      qdd[:, SHOULDER])
-    upper_arm = BodyKinematics(r_b, w_b, a_b, shoulder)
-    elbow = upper_arm.point([params.upper_arm_length_m, 0.0, 0.0])
+    if upper is not None and _same_upper(upper, t, (q, qd, qdd), params):
+        thorax_frame, thorax, upper_arm = (upper.bodies[b] for b in ("thorax_frame", "thorax", "upper_arm"))
+        centre, shoulder, elbow = (upper.points[p] for p in ("thorax_centre", "shoulder", "elbow"))
+        upper_arm_com = upper.points["upper_arm_com"]
+    else:
+        thorax_frame, thorax, upper_arm, centre, shoulder, elbow = _upper_chain(q, qd, qdd, params)
+        upper_arm_com = upper_arm.point(params.com_offset("upper_arm"))
+    r_b, w_b, a_b = upper_arm.rotation, upper_arm.angular_velocity, upper_arm.angular_acceleration
 
     r_c, w_c, a_c = rotations.compose(r_b, w_b, a_b, q[:, ELBOW], qd[:, ELBOW], qdd[:, ELBOW])
     forearm = BodyKinematics(r_c, w_c, a_c, elbow)
@@ -277,13 +274,41 @@ def chain_state(time, values, rates, accelerations, params: ChainParameters | No
     points = {
         "thorax_centre": centre,
         "shoulder": shoulder,
-        "upper_arm_com": upper_arm.point(params.com_offset("upper_arm")),
+        "upper_arm_com": upper_arm_com,
         "elbow": elbow,
         "forearm_com": forearm.point(params.com_offset("forearm")),
         "wrist": wrist,
         "hand_com": hand.point(params.com_offset("hand")),
     }
     return ChainState(t, bodies, points, (q, qd, qdd), params)
+
+
+def _upper_chain(q, qd, qdd, params: ChainParameters) -> tuple:
+    """The thorax (its frame, itself) and the upper arm, and the thorax's centre, the shoulder and
+    the elbow."""
+    m = len(q)
+    zero = np.zeros((m, 3))
+    eye = np.broadcast_to(np.eye(3), (m, 3, 3))
+    centre = PointKinematics(q[:, THORAX_POSITION], qd[:, THORAX_POSITION], qdd[:, THORAX_POSITION])
+    r_int, w_int, a_int = rotations.compose(eye, zero, zero, q[:, THORAX_ANGLES], qd[:, THORAX_ANGLES],
+                                            qdd[:, THORAX_ANGLES])
+    thorax_frame = BodyKinematics(r_int, w_int, a_int, centre)
+    # The fixed INTNA -> A rotation adds no angular velocity.
+    thorax = BodyKinematics(r_int @ THORAX_FIXED_ROTATION, w_int, a_int, centre)
+    shoulder = thorax.point([params.thorax_to_shoulder_m, 0.0, 0.0])
+    r_b, w_b, a_b = rotations.compose(thorax.rotation, w_int, a_int, q[:, SHOULDER], qd[:, SHOULDER],
+                                      qdd[:, SHOULDER])
+    upper_arm = BodyKinematics(r_b, w_b, a_b, shoulder)
+    elbow = upper_arm.point([params.upper_arm_length_m, 0.0, 0.0])
+    return thorax_frame, thorax, upper_arm, centre, shoulder, elbow
+
+
+_UPPER = slice(THORAX_POSITION.start, SHOULDER.stop)  # the thorax's and shoulder's inputs
+
+
+def _same_upper(upper: ChainState, t, inputs, params: ChainParameters) -> bool:
+    return (upper.params == params and np.array_equal(upper.time, t)
+            and all(np.array_equal(a[:, _UPPER], b[:, _UPPER]) for a, b in zip(upper.inputs, inputs, strict=True)))
 
 
 def chain_state_from_motion(motion, time, params: ChainParameters | None = None) -> ChainState:

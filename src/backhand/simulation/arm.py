@@ -337,13 +337,14 @@ def run_distal(setup: Setup, chain: ChainState, backend: str = "compiled",
             "warnings": warnings}
 
 
-def run_motion(chain: ChainState, series: Columns, joints: tuple[ArmJoint, ...], samples: np.ndarray
-               ) -> ChainState:
-    """The chain at ``samples`` with the free joints' angles, rates and accelerations from the run."""
+def run_motion(chain: ChainState, series: Columns, joints: tuple[ArmJoint, ...], samples: np.ndarray,
+               prescribed: ChainState | None = None) -> ChainState:
+    """The chain at ``samples`` with the free joints' angles, rates and accelerations from the run;
+    ``prescribed``: the prescribed chain at ``samples``, whose thorax and upper arm it shares."""
     k = np.rint(samples / INPUT_DT).astype(int)
     out = [a[k] for a in chain.inputs]  # fancy indexing copies
     for joint in joints:
         i = INDEX[joint.angle]
         for array, suffix in zip(out, ("rad", "rate_rad_s", "acceleration_rad_s2"), strict=True):
             array[:, i] = series[f"arm_{joint.angle}_{suffix}"]
-    return chain_state(samples, *out, chain.params)
+    return chain_state(samples, *out, chain.params, upper=prescribed)

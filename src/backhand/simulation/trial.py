@@ -188,7 +188,7 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
         timings["no_ball_racket_s"] = time.perf_counter() - started
         no_ball_chain, no_ball_fore = chain, fore
         if torque_driven:  # the arm's own motion, and the forearm tissue integrated with it
-            no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples)
+            no_ball_chain = run_motion(chain_fine, no_ball_out["series"], no_ball_out["joints"], samples, chain)
             no_ball_fore = no_ball_out["series"]
         no_ball_series = _no_ball_series(setup, no_ball_chain, no_ball_out["series"], upper, no_ball_fore, method)
     # The muscles' geometry and the strength check's capacities need only the motion: where the
@@ -203,7 +203,7 @@ def simulate(setup: Setup, *, no_ball_baseline: bool = True) -> BackhandResult:
     if racket is not None and len(racket["time_s"]) != len(samples):
         raise RuntimeError("racket samples do not match the output grid")
     if torque_driven:
-        chain, fore = run_motion(chain_fine, racket, racket_out["joints"], samples), racket
+        chain, fore = run_motion(chain_fine, racket, racket_out["joints"], samples, chain), racket
     started = time.perf_counter()
     loads = joint_load_columns(chain, external=external_loads(setup, chain, racket, upper, fore), method=method)
     timings["joint_loads_s"] = time.perf_counter() - started
