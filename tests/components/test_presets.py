@@ -88,6 +88,23 @@ def test_a_users_own_file_loads(tmp_path):
     assert load_racket(path)["stringbed.initial_tension_n"] == 800.0
 
 
+def test_a_users_file_changed_between_loads_is_read_again(tmp_path, monkeypatch):
+    """A file just written is read again at every load (an edit within one tick of the clock can
+    keep its times); a settled file's answer is kept, under its size and times among the rest."""
+    from backhand.presets import loader
+
+    path = _edited(tmp_path, "lm8-57", "initial_tension_n = { value = 735.8", "initial_tension_n = { value = 800.0")
+    assert load_racket(path)["stringbed.initial_tension_n"] == 800.0
+    path.write_text(path.read_text().replace("value = 800.0", "value = 810.0"))  # at once, the same size
+    assert load_racket(path)["stringbed.initial_tension_n"] == 810.0
+    assert not [key for key in loader._STAMPS if key[0] == str(path)]  # noqa: SLF001 (too fresh to keep)
+    monkeypatch.setattr(loader, "SETTLED_S", -1.0)  # as if every file had settled
+    assert load_racket(path)["stringbed.initial_tension_n"] == 810.0
+    assert [key for key in loader._STAMPS if key[0] == str(path)]  # noqa: SLF001
+    path.write_text(path.read_text().replace("value = 810.0", "value = 1000.5"))
+    assert load_racket(path)["stringbed.initial_tension_n"] == 1000.5
+
+
 def test_unknown_name_and_override_path_are_refused():
     with pytest.raises(InputError, match="choose one of"):
         load_racket("no-such-racket")

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import os
 import stat
+import time
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -214,17 +216,32 @@ def _check_untyped_optional(path: str, value: Any, default: Any, origin: str) ->
 _LOADED: dict[tuple, Preset] = {}
 
 
+_STAMPS: dict[tuple, tuple[str, str]] = {}  # (path, its stat) -> (resolved path, digest)
+SETTLED_S = 2.0  # a file's stamp is kept once it is this much older than its last change
+
+
 def _file_stamp(kind: str, name_or_path: str | Path) -> tuple | None:
     """Which file a preset name or path means, and a digest of its bytes (None when it is not a
-    plain readable file: the full read then says why)."""
+    plain readable file: the full read then says why). Resolving and hashing took 75 us a load,
+    a few loads a run: so the answer is kept per (path, device, inode, size, change times), but
+    only for a file whose last change is :data:`SETTLED_S` old, since a file rewritten within one
+    tick of the clock can keep its times (git's "racily clean" entries)."""
     text = str(name_or_path)
     path = Path(text) if text.endswith(".toml") else Path(str(PRESET_ROOT / kind / f"{text}.toml"))
     try:
-        if not path.is_file():
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):
             return None
-        return str(path.resolve()), hashlib.sha1(path.read_bytes()).hexdigest()
+        key = (text, kind, info.st_dev, info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
+        kept = _STAMPS.get(key)
+        if kept is not None:
+            return kept
+        stamp = str(path.resolve()), hashlib.sha1(path.read_bytes()).hexdigest()
     except (OSError, ValueError):
         return None
+    if time.time_ns() - max(info.st_mtime_ns, info.st_ctime_ns) > SETTLED_S * 1e9:
+        _STAMPS[key] = stamp
+    return stamp
 
 
 def load(kind: str, name_or_path: str | Path, schema: Schema) -> Preset:

@@ -145,7 +145,7 @@ os.register_at_fork(after_in_child=_forget_helpers)
 
 def racket_thread() -> ThreadPoolExecutor:
     """The calling thread's helper, on which a run's racket integrates, kept for its next run:
-    starting a thread took some 0.15 ms of every run, before the racket could start. One per
+    starting a thread took some 0.13 ms of every run, before the racket could start. One per
     calling thread, so that runs on several threads (a Dask worker's) never wait for each other."""
     pool = getattr(_HELPERS, "pool", None)
     if pool is None:
