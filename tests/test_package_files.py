@@ -18,7 +18,8 @@ def _cff_field(text: str, name: str) -> str:
 
 def test_the_licence_is_the_one_pyproject_names():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    assert project["license"]["text"] == "MIT"
+    assert project["license"] == "MIT"  # an SPDX expression (a table is deprecated by setuptools)
+    assert project["license-files"] == ["LICENSE"]
     assert (ROOT / "LICENSE").read_text().startswith("MIT License")
 
 
