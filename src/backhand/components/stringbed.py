@@ -66,7 +66,7 @@ LISTING_PRECEDENCE_SPRING = (31, 43)
 
 def spring_lengths(pos: dict[int, tuple[float, float]]) -> np.ndarray:
     """Each spring's length in :data:`SPRINGS` order from the layout's positions: one vectorised
-    hypot, the same numbers as one call per spring at a tenth of the time (a batch of impacts over
+    hypot, the same numbers as one call per spring in half the time (13 us against 25; a batch over
     tensions computes them for every variant)."""
     ends = np.array([(*pos[a], *pos[b]) for a, b, _, _ in SPRINGS])
     return np.hypot(ends[:, 0] - ends[:, 2], ends[:, 1] - ends[:, 3])

@@ -4,7 +4,7 @@ from numba import carray, cfunc
 
 from backhand.mechanics import pointers
 
-SOURCE_HASH = "32fb2150163f3ea6"
+SOURCE_HASH = "6c47837340dc21b0"
 N_COORDINATES = 20
 N_OUTPUTS = 66
 N_EVENTS = 1
