@@ -20,15 +20,14 @@ float64, int64 or uint8 array):
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
 import math
 import threading
-from contextlib import contextmanager
 
 import numpy as np
 
-from backhand.mechanics import cache, dopri
+from backhand.mechanics import cache, dopri, ir_builder
+from backhand.mechanics.ir_builder import Builder
 
 # dopri.py's tableau, as Python evaluates its constant expressions (the same doubles).
 A21 = 0.2
@@ -49,75 +48,6 @@ SIGNATURES = {
     "evaluate_derivatives": ("v", "ii" "ipppi" "ppipddpii" "pp"),
     "repeat_rhs": ("d", "ii" "iddpppp"),
 }
-_CTYPES = {"d": ctypes.c_double, "i": ctypes.c_int64, "p": ctypes.c_void_p, "v": None}
-
-
-class _Builder:
-    """LLVM IR for one function, with the few structured-control helpers the integrator needs."""
-
-    def __init__(self, ir, module, name, result, arguments):
-        self.ir = ir
-        self.f64, self.i64, self.i8 = ir.DoubleType(), ir.IntType(64), ir.IntType(8)
-        kinds = {"d": self.f64, "i": self.i64, "p": self.i64, "v": ir.VoidType()}
-        self.function = ir.Function(module, ir.FunctionType(kinds[result], [kinds[a] for a in arguments]), name=name)
-        self.module = module
-        self.entry = self.function.append_basic_block("entry")
-        self.b = ir.IRBuilder(self.entry)
-
-    def const(self, value: float):
-        return self.ir.Constant(self.f64, float(value))
-
-    def int(self, value: int):
-        return self.ir.Constant(self.i64, int(value))
-
-    def var(self, initial, name=""):
-        """A mutable local (LLVM promotes it to a register)."""
-        with self.b.goto_block(self.entry):
-            if self.entry.instructions:
-                self.b.position_before(self.entry.instructions[0])
-            slot = self.b.alloca(initial.type, name=name)
-        self.b.store(initial, slot)
-        return slot
-
-    def pointer(self, address, kind="d"):
-        element = {"d": self.f64, "i": self.i64, "b": self.i8}[kind]
-        return self.b.inttoptr(address, element.as_pointer())
-
-    def at(self, base, index):
-        return self.b.gep(base, [index if not isinstance(index, int) else self.int(index)])
-
-    def load(self, base, index):
-        return self.b.load(self.at(base, index))
-
-    def store(self, value, base, index):
-        self.b.store(value, self.at(base, index))
-
-    def call(self, name, *operands):
-        fn = self.module.declare_intrinsic(f"llvm.{name}", [self.f64])
-        return self.b.call(fn, list(operands))
-
-    def maximum(self, a, b):  # Python's max(a, b): a unless b is larger
-        return self.b.select(self.b.fcmp_ordered(">", b, a), b, a)
-
-    def minimum(self, a, b):  # Python's min(a, b): a unless b is smaller
-        return self.b.select(self.b.fcmp_ordered("<", b, a), b, a)
-
-    @contextmanager
-    def loop(self, count, start=0):
-        """``for i in range(start, count)``: yields i (an i64 value)."""
-        i = self.var(self.int(start) if isinstance(start, int) else start)
-        head = self.function.append_basic_block("loop")
-        body = self.function.append_basic_block("body")
-        done = self.function.append_basic_block("done")
-        self.b.branch(head)
-        self.b.position_at_end(head)
-        index = self.b.load(i)
-        self.b.cbranch(self.b.icmp_signed("<", index, count), body, done)
-        self.b.position_at_end(body)
-        yield index
-        self.b.store(self.b.add(index, self.int(1)), i)
-        self.b.branch(head)
-        self.b.position_at_end(done)
 
 
 class _Functions:
@@ -135,7 +65,7 @@ class _Functions:
         self.dense = self._dense()
 
     def _internal(self, name, result, arguments):
-        g = _Builder(self.ir, self.module, f"{self.prefix}_{name}", result, arguments)
+        g = Builder(self.ir, self.module, f"{self.prefix}_{name}", result, arguments)
         g.function.linkage = "internal"
         return g
 
@@ -228,7 +158,7 @@ class _Functions:
     # -- entry points ----------------------------------------------------------------------------
     def entry(self, name):
         result, arguments = SIGNATURES[name]
-        return _Builder(self.ir, self.module, f"{self.prefix}_{name}", result, arguments)
+        return Builder(self.ir, self.module, f"{self.prefix}_{name}", result, arguments)
 
     def derivative(self, g, terms, t, y, p, inputs, x, dy, mass, accel, m):
         g.b.call(self.inputs, [t, *inputs, x])
@@ -549,7 +479,8 @@ def translate(prefix: str) -> str:
 
 
 def symbol_prefix() -> str:
-    digest = hashlib.sha256(cache.source_digest(["mechanics/dopri_ir.py", "mechanics/kernels.py"]).encode())
+    sources = ["mechanics/dopri_ir.py", "mechanics/ir_builder.py", "mechanics/kernels.py"]
+    digest = hashlib.sha256(cache.source_digest(sources).encode())
     return f"backhand_dopri_{digest.hexdigest()[:16]}"
 
 
@@ -561,14 +492,8 @@ class Integrator:
     STATUS_TOO_MANY_STEPS, STATUS_STEP_TOO_SMALL, STATUS_NOT_FINITE = (
         dopri.STATUS_TOO_MANY_STEPS, dopri.STATUS_STEP_TOO_SMALL, dopri.STATUS_NOT_FINITE)
 
-    def __init__(self, engine, prefix: str):
-        self.engine = engine  # keeps the machine code alive
-        self._entry = {}
-        for name, (result, arguments) in SIGNATURES.items():
-            address = engine.get_function_address(f"{prefix}_{name}")
-            if not address:
-                raise ImportError(f"integrator entry {name} missing from its machine code")
-            self._entry[name] = ctypes.CFUNCTYPE(_CTYPES[result], *(_CTYPES[a] for a in arguments))(address)
+    def __init__(self, entries: dict):
+        self._entry = entries  # name -> ctypes function (``ir_builder.load``)
 
     @staticmethod
     def _inputs(input_kind, input_index, ramps, table_t0, table_dt, table) -> tuple:
@@ -654,22 +579,7 @@ _GUARD = threading.Lock()
 def integrator() -> Integrator:
     """The integrator's machine code from the model cache (compiled from its IR when missing or
     damaged), loaded into an LLVM engine of this process."""
-    import llvmlite.binding as llvm
-
-    from backhand.mechanics import kernels
-
     with _GUARD:
-        if _LOADED:
-            return _LOADED[0]
-        prefix = symbol_prefix()
-        path = cache.cache_dir() / f"{prefix}-{kernels.machine_tag()}.o"
-        with cache.entry_lock(path):
-            code = cache.read_checked(path)
-            if code is None:
-                code = kernels.compile_object(translate(prefix))
-                cache.write_checked(path, code)
-        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), kernels.target_machine())
-        engine.add_object_file(llvm.ObjectFileRef.from_data(code))
-        engine.finalize_object()
-        _LOADED.append(Integrator(engine, prefix))
+        if not _LOADED:
+            _LOADED.append(Integrator(ir_builder.load(symbol_prefix(), translate, SIGNATURES)))
         return _LOADED[0]

@@ -10,7 +10,9 @@ once by Newton's method with an exact line search (the dual's slope along a step
 linear, its kinks where a unit meets a bound, so the search is a sort and one interpolation).
 Written here because the run solves some three hundred of these tiny problems per trial and no
 maintained library batches box-constrained QPs; a QP solver per sample would cost a thousand
-times more. The tests hold it to scipy's bounded least squares.
+times more. The tests hold it to scipy's bounded least squares. By default the same steps run
+compiled, one sample at a time (:mod:`backhand.muscles.sharing_ir`, some ten times faster); the
+numpy statement below is the reference, and what ``BACKHAND_COMPILER=numba`` runs.
 """
 
 from __future__ import annotations
@@ -62,12 +64,27 @@ def _exact_step(lam, step, A, b, lo, hi, rho, z):
 
 
 def share(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: float = PENALTY,
-          iterations: int = 40, tolerance: float = 1e-7, start: np.ndarray | None = None
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+          iterations: int = 40, tolerance: float = 1e-7, start: np.ndarray | None = None,
+          compiled: bool | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``A`` (n, joints, units): each unit's moment per unit activation; ``b`` (n, joints): the
     torque the activations must make; ``lo``, ``hi`` (n, units). Returns the activations (n, units),
     the residual torque ``b - A a`` (n, joints) and the multipliers (``start`` for a nearby
-    problem)."""
+    problem). ``compiled``: the compiled steps (None: unless ``BACKHAND_COMPILER=numba``) or numpy's."""
+    if compiled is None:
+        from backhand.mechanics import kernels
+
+        compiled = kernels.compiler() == "llvm"
+    if compiled:
+        from backhand.muscles import sharing_ir
+
+        return sharing_ir.share(A, b, lo, hi, rho=rho, iterations=iterations, tolerance=tolerance, start=start)
+    return share_numpy(A, b, lo, hi, rho=rho, iterations=iterations, tolerance=tolerance, start=start)
+
+
+def share_numpy(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: float = PENALTY,
+                iterations: int = 40, tolerance: float = 1e-7, start: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`share` in numpy, all samples at once (the reference)."""
     n, joints, _ = A.shape
     eye = np.eye(joints) / rho
     # From the bounds-free answer (a = A^T lambda, every unit free), or a nearby problem's: most
