@@ -75,3 +75,26 @@ def test_a_start_near_the_answer_gives_the_same_answer():
     assert nearby[0] == pytest.approx(afresh[0], abs=1e-8)
     assert nearby[0] == pytest.approx(reference[0], abs=1e-8)
     assert not np.shares_memory(nearby[2], first[2])
+
+
+def test_the_compiled_steps_refuse_arrays_of_other_shapes():
+    A, b, lo, hi = _problems(5, 6, 1.0, 5)
+    with pytest.raises(ValueError, match="lo and hi"):
+        share(A, b, lo[:, :4], hi, compiled=True)
+    with pytest.raises(ValueError, match="start"):
+        share(A, b, lo, hi, compiled=True, start=np.zeros((5, 2)))
+
+
+def test_the_compiler_setting_picks_the_steps(monkeypatch):
+    from backhand.muscles import sharing_ir
+
+    def refused(*args, **kwargs):
+        raise RuntimeError("the compiled steps ran")
+
+    monkeypatch.setattr(sharing_ir, "share", refused)
+    A, b, lo, hi = _problems(4, 6, 1.0, 6)
+    monkeypatch.setenv("BACKHAND_COMPILER", "numba")  # the reference: numpy's steps
+    assert share(A, b, lo, hi)[0] == pytest.approx(share_numpy(A, b, lo, hi)[0], abs=0)
+    monkeypatch.setenv("BACKHAND_COMPILER", "llvm")
+    with pytest.raises(RuntimeError, match="compiled steps ran"):
+        share(A, b, lo, hi)

@@ -81,6 +81,17 @@ def share(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: 
     return share_numpy(A, b, lo, hi, rho=rho, iterations=iterations, tolerance=tolerance, start=start)
 
 
+def load_compiled() -> None:
+    """Load (on a first run compile, about half a second) the compiled steps, where they are used:
+    called before a run's threads start, as the models are."""
+    from backhand.mechanics import kernels
+
+    if kernels.compiler() == "llvm":
+        from backhand.muscles import sharing_ir
+
+        sharing_ir.entry()
+
+
 def share_numpy(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: float = PENALTY,
                 iterations: int = 40, tolerance: float = 1e-7, start: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

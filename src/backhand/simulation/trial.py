@@ -34,7 +34,7 @@ from backhand.mechanics.model import Columns, compile_assemblies, results_frame
 from backhand.models.backhand import FACTORIES, distal_arm_key, formulation_key
 from backhand.motion.chain import ChainParameters, ChainState, chain_state_from_motion
 from backhand.motion.columns import INDEX
-from backhand.muscles import RunMuscles, prepare_muscles, run_muscles
+from backhand.muscles import RunMuscles, prepare_muscles, run_muscles, sharing
 from backhand.muscles.paths import COORDINATES as MUSCLE_ANGLES
 from backhand.simulation.arm import free_joints, prepare_distal, run_distal, run_motion
 from backhand.simulation.body_loads import external_loads, humeral_flexion_torque
@@ -100,6 +100,8 @@ def load_models(setup: Setup) -> None:
         keys.insert(0, formulation_key(distal_arm_key(free_joints(setup)), formulation))
     compile_assemblies({key: FACTORIES[key] for key in keys})  # the integrator compiles meanwhile
     kane.joint_load_kernel()  # (compiled once per machine, about half a second)
+    if setup.parameters["options.muscles"]:
+        sharing.load_compiled()
 
 
 _CHAINS: OrderedDict[tuple, tuple] = OrderedDict()  # (id(motion), end, sample, params) -> (motion, chains...)
