@@ -70,11 +70,7 @@ def share(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: 
     torque the activations must make; ``lo``, ``hi`` (n, units). Returns the activations (n, units),
     the residual torque ``b - A a`` (n, joints) and the multipliers (``start`` for a nearby
     problem). ``compiled``: the compiled steps (None: unless ``BACKHAND_COMPILER=numba``) or numpy's."""
-    if compiled is None:
-        from backhand.mechanics import kernels
-
-        compiled = kernels.compiler() == "llvm"
-    if compiled:
+    if compiled if compiled is not None else _compiled_by_default():
         from backhand.muscles import sharing_ir
 
         return sharing_ir.share(A, b, lo, hi, rho=rho, iterations=iterations, tolerance=tolerance, start=start)
@@ -84,12 +80,16 @@ def share(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: 
 def load_compiled() -> None:
     """Load (on a first run compile, about half a second) the compiled steps, where they are used:
     called before a run's threads start, as the models are."""
-    from backhand.mechanics import kernels
-
-    if kernels.compiler() == "llvm":
+    if _compiled_by_default():
         from backhand.muscles import sharing_ir
 
         sharing_ir.entry()
+
+
+def _compiled_by_default() -> bool:
+    from backhand.mechanics import kernels
+
+    return kernels.compiler() == "llvm"
 
 
 def share_numpy(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, rho: float = PENALTY,

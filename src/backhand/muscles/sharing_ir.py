@@ -4,12 +4,12 @@ The same method, step for step: from the bounds-free multipliers, Newton's metho
 the exact line search (the kinks sorted, a binary search for the piece holding the slope's zero,
 one interpolation), then the exact solve on the converged set of free units. Written one sample
 at a time as LLVM IR (``mechanics.ir_builder``), because in numpy the method is bound by per-element
-work on arrays of a hundred samples by thirty units, eight times over (some 3 ms a trial), while
-the loops take a few hundredths of that. The Hessians (the joints' few multipliers square, positive
+work on arrays of a hundred samples by thirty units, eight times over (some 3 ms a trial), and the
+loops take about a tenth of that. The Hessians (the joints' few multipliers square, positive
 definite) are solved by Cholesky where numpy's LAPACK pivots, and sums run in their own order, so
-the two agree to rounding, not to the bit; a test holds them to each other. ``share`` in
-:mod:`backhand.muscles.sharing` stays the readable statement and the reference
-(``BACKHAND_SHARING=numpy``).
+the two agree to rounding, not to the bit; a test holds them to each other.
+:func:`backhand.muscles.sharing.share_numpy` stays the readable statement and the reference (what
+``BACKHAND_COMPILER=numba`` runs).
 """
 
 from __future__ import annotations
