@@ -1,9 +1,9 @@
 """The force sharing of :mod:`backhand.muscles.sharing`, compiled (the default).
 
 The same method, step for step: from the bounds-free multipliers, Newton's method on the dual with
-the exact line search (the kinks sorted, a binary search for the piece holding the slope's zero,
-one interpolation), then the exact solve on the converged set of free units. Written one sample
-at a time as LLVM IR (``mechanics.ir_builder``), because in numpy the method is bound by per-element
+the exact line search (the two kinks either side of the slope's zero, one interpolation), then the
+exact solve on the converged set of free units. Written one sample at a time as LLVM IR
+(``mechanics.ir_builder``), because in numpy the method is bound by per-element
 work on arrays of a hundred samples by thirty units, eight times over (some 3 ms a trial), and the
 loops take about a tenth of that. The Hessians (the joints' few multipliers square, positive
 definite) are solved by Cholesky where numpy's LAPACK pivots, and sums run in their own order, so
@@ -182,34 +182,28 @@ class _Functions:
                 with b.if_then(b.and_(b.fcmp_ordered(">", kink, zero), b.fcmp_ordered("<", kink, infinity))):
                     g.store(kink, kinks, b.load(count))
                     b.store(b.add(b.load(count), g.int(1)), count)
-        K = b.load(count)
-        with g.loop(K, 1) as i:  # insertion sort: a few dozen kinks
-            key = g.load(kinks, i)
-            place = g.var(i)
-
-            def shifting():
-                p = b.load(place)
-                positive = b.icmp_signed(">", p, g.int(0))
-                before = g.load(kinks, b.select(positive, b.sub(p, g.int(1)), g.int(0)))
-                return b.and_(positive, b.fcmp_ordered(">", before, key))
-
-            with g.while_(shifting):
-                p = b.load(place)
-                g.store(g.load(kinks, b.sub(p, g.int(1))), kinks, p)
-                b.store(b.sub(p, g.int(1)), place)
-            g.store(key, kinks, b.load(place))
-        low, high = g.var(g.int(0)), g.var(K)  # the first kink with a rising slope is in [low, high]
-        with g.while_(lambda: b.icmp_signed("<", b.load(low), b.load(high))):
-            middle = b.sdiv(b.add(b.load(low), b.load(high)), g.int(2))
-            rising = b.fcmp_ordered(">=", slope(g.load(kinks, middle)), zero)
-            b.store(b.select(rising, middle, b.load(high)), high)
-            b.store(b.select(rising, b.load(low), b.add(middle, g.int(1))), low)
-        found = b.load(low)
-        after_one = b.icmp_signed(">", found, g.int(0))
-        t0 = b.select(after_one, g.load(kinks, b.select(after_one, b.sub(found, g.int(1)), g.int(0))), zero)
+        # The kinks either side of the slope's zero, found as quickselect finds a rank: probe one
+        # kink still between the two (the first left), keep only those strictly between the new
+        # pair, until none is. The same pair as a binary search over the sorted kinks, at no sort.
+        left, right = g.var(zero), g.var(infinity)  # slope(left) < 0 (or left = 0) <= slope(right)
+        remaining = g.var(b.load(count))
+        with g.while_(lambda: b.icmp_signed(">", b.load(remaining), g.int(0))):
+            probe = g.load(kinks, 0)
+            rising = b.fcmp_ordered(">=", slope(probe), zero)
+            b.store(b.select(rising, probe, b.load(right)), right)
+            b.store(b.select(rising, b.load(left), probe), left)
+            kept = g.var(g.int(0))
+            with g.loop(b.load(remaining)) as i:
+                kink = g.load(kinks, i)
+                between = b.and_(b.fcmp_ordered(">", kink, b.load(left)), b.fcmp_ordered("<", kink, b.load(right)))
+                with b.if_then(between):
+                    g.store(kink, kinks, b.load(kept))
+                    b.store(b.add(b.load(kept), g.int(1)), kept)
+            b.store(b.load(kept), remaining)
+        t0 = b.load(left)
         d0 = slope(t0)
-        with b.if_then(b.icmp_signed("<", found, K)):  # between two kinks: the slope is linear there
-            t1 = g.load(kinks, found)
+        with b.if_then(b.fcmp_ordered("<", b.load(right), infinity)):  # between two kinks: linear there
+            t1 = b.load(right)
             d1 = slope(t1)
             between = b.fsub(t0, b.fdiv(b.fmul(d0, b.fsub(t1, t0)), b.fsub(d1, d0)))
             b.ret(b.select(b.fcmp_ordered("<", g.call("fabs", between), infinity), between, t1))
