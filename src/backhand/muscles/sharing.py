@@ -11,7 +11,7 @@ linear, its kinks where a unit meets a bound, so the search is a sort and one in
 Written here because the run solves some three hundred of these tiny problems per trial and no
 maintained library batches box-constrained QPs; a QP solver per sample would cost a thousand
 times more. The tests hold it to scipy's bounded least squares. By default the same steps run
-compiled, one sample at a time (:mod:`backhand.muscles.sharing_ir`, some ten times faster); the
+compiled, one sample at a time (:mod:`backhand.muscles.sharing_ir`, about six times faster); the
 numpy statement below is the reference, and what ``BACKHAND_COMPILER=numba`` runs.
 """
 

@@ -5,7 +5,7 @@ the exact line search (the two kinks either side of the slope's zero, one interp
 exact solve on the converged set of free units. Written one sample at a time as LLVM IR
 (``mechanics.ir_builder``), because in numpy the method is bound by per-element
 work on arrays of a hundred samples by thirty units, eight times over (some 3 ms a trial), and the
-loops take about a tenth of that. The Hessians (the joints' few multipliers square, positive
+loops take about a sixth of that. The Hessians (the joints' few multipliers square, positive
 definite) are solved by Cholesky where numpy's LAPACK pivots, and sums run in their own order, so
 the two agree to rounding, not to the bit; a test holds them to each other.
 :func:`backhand.muscles.sharing.share_numpy` stays the readable statement and the reference (what
