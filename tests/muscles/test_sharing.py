@@ -60,7 +60,8 @@ def test_the_compiled_steps_give_numpy_s_answer_to_rounding(joints, units, scale
     size = 1.0 + np.abs(reference[2]).max(axis=1)
     assert np.all(np.abs(compiled[0] - reference[0]).max(axis=1) <= 1e-12 * size)
     assert np.all(np.abs(compiled[1] - reference[1]).max(axis=1) <= 1e-11 * size)
-    assert compiled[2] == pytest.approx(reference[2], rel=1e-7, abs=1e-9)  # conditioned as 1e5 / the smallest moment
+    # The multipliers themselves: an infeasible sample's solve is conditioned as the penalty is large.
+    assert compiled[2] == pytest.approx(reference[2], rel=1e-7, abs=1e-9)
     assert np.all(compiled[0][1] == lo[1])
     again = share(A, b, lo, hi, compiled=True)
     assert all(np.array_equal(x, y) for x, y in zip(compiled, again, strict=True))
