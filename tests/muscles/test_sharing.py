@@ -95,7 +95,7 @@ def test_the_compiler_setting_picks_the_steps(monkeypatch):
     monkeypatch.setattr(sharing_ir, "share", refused)
     A, b, lo, hi = _problems(4, 6, 1.0, 6)
     monkeypatch.setenv("BACKHAND_COMPILER", "numba")  # the reference: numpy's steps
-    assert share(A, b, lo, hi)[0] == pytest.approx(share_numpy(A, b, lo, hi)[0], abs=0)
+    assert np.array_equal(share(A, b, lo, hi)[0], share_numpy(A, b, lo, hi)[0])
     monkeypatch.setenv("BACKHAND_COMPILER", "llvm")
     with pytest.raises(RuntimeError, match="compiled steps ran"):
         share(A, b, lo, hi)

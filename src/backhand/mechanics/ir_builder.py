@@ -1,6 +1,7 @@
 """Hand-built LLVM IR and its machine code: the small builder that ``mechanics.dopri_ir`` (the
 integrator) and ``muscles.sharing_ir`` (the force sharing) are written with, and the one route by
-which such a module is compiled, kept in the model cache and loaded (``load``).
+which such a module's entry points are loaded (``load``; compiled and kept in the model cache as
+the models' kernels are, ``mechanics.kernels.machine_code``).
 
 Why by hand: these are loops over a few arrays that numba compiles in seconds on a first run, while
 llvmlite (numba's own LLVM binding) compiles the same loops written as IR in a fraction of one. Called
@@ -12,8 +13,6 @@ from __future__ import annotations
 import ctypes
 import threading
 from contextlib import contextmanager
-
-from backhand.mechanics import cache
 
 # C signatures as text: "d" a double, "i" an int64, "p" an address (an int64 in the IR), "v" nothing.
 CTYPES = {"d": ctypes.c_double, "i": ctypes.c_int64, "p": ctypes.c_void_p, "v": None}
@@ -102,35 +101,22 @@ class Builder:
 
 
 
-_LOADED: dict[str, tuple] = {}  # prefix -> (engine, entry points); the engine keeps the machine code alive
+_LOADED: dict[str, dict] = {}  # prefix -> its entry points
 _GUARD = threading.Lock()
 
 
 def load(prefix: str, translate, signatures: dict[str, tuple[str, str]]) -> dict:
-    """The entry points ``{prefix}_{name}`` of one IR module as ctypes functions, from the model cache
-    (compiled from ``translate(prefix)``, the module's IR text, when missing or damaged) and loaded
-    into an LLVM engine of this process once."""
-    import llvmlite.binding as llvm
-
+    """The entry points ``{prefix}_{name}`` of one IR module as ctypes functions, its machine code
+    from :func:`backhand.mechanics.kernels.machine_code` (compiled from ``translate(prefix)``, the
+    module's IR text, when the model cache lacks it)."""
     from backhand.mechanics import kernels
 
     with _GUARD:
-        if prefix in _LOADED:
-            return _LOADED[prefix][1]
-        path = cache.cache_dir() / f"{prefix}-{kernels.machine_tag()}.o"
-        with cache.entry_lock(path):
-            code = cache.read_checked(path)
-            if code is None:
-                code = kernels.compile_object(translate(prefix))
-                cache.write_checked(path, code)
-        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), kernels.target_machine())
-        engine.add_object_file(llvm.ObjectFileRef.from_data(code))
-        engine.finalize_object()
-        entries = {}
-        for name, (result, arguments) in signatures.items():
-            address = engine.get_function_address(f"{prefix}_{name}")
-            if not address:
-                raise ImportError(f"entry point {prefix}_{name} missing from its machine code")
-            entries[name] = ctypes.CFUNCTYPE(CTYPES[result], *(CTYPES[a] for a in arguments))(address)
-        _LOADED[prefix] = (engine, entries)
-        return entries
+        if prefix not in _LOADED:
+            engine = kernels.machine_code(prefix, lambda: translate(prefix))
+            entries = {}
+            for name, (result, arguments) in signatures.items():
+                function_type = ctypes.CFUNCTYPE(CTYPES[result], *(CTYPES[a] for a in arguments))
+                entries[name] = function_type(kernels.function_address(engine, f"{prefix}_{name}"))
+            _LOADED[prefix] = entries
+        return _LOADED[prefix]

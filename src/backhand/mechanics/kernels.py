@@ -230,38 +230,55 @@ def compile_object(ir_text: str) -> bytes:
     return machine.emit_object(module)
 
 
+_OBJECTS: dict[str, object] = {}  # prefix -> the LLVM engine holding that module's machine code
+_OBJECTS_GUARD = threading.Lock()
+
+
+def machine_code(prefix: str, make_ir) -> object:
+    """The LLVM engine holding the machine code of the IR module ``make_ir()`` (its symbols named
+    ``{prefix}_...``): from the model cache, compiled when missing or damaged, loaded once per
+    process. The one route for the models' kernels and the hand-built IR (``mechanics.ir_builder``)."""
+    import llvmlite.binding as llvm
+
+    with _OBJECTS_GUARD:
+        if prefix in _OBJECTS:
+            return _OBJECTS[prefix]
+        path = cache.cache_dir() / f"{prefix}-{machine_tag()}.o"
+        with cache.entry_lock(path):
+            code = cache.read_checked(path)
+            if code is None:
+                code = compile_object(make_ir())
+                cache.write_checked(path, code)
+        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), target_machine())
+        engine.add_object_file(llvm.ObjectFileRef.from_data(code))
+        engine.finalize_object()
+        _OBJECTS[prefix] = engine
+        return engine
+
+
+def function_address(engine, name: str) -> int:
+    """A function's address in an engine of :func:`machine_code`; missing is a damaged object."""
+    address = engine.get_function_address(name)
+    if not address:
+        raise ImportError(f"{name} missing from its machine code")
+    return address
+
+
 _ENGINES: dict[str, tuple] = {}  # prefix -> its kernels (each holding the engine with their machine code)
 _ENGINES_GUARD = threading.Lock()
 
 
 def model_kernels(source: str) -> tuple:
     """The compiled kernels of a generated module's source, as ``pointers.Kernel`` objects in the order
-    of ``pointers.SIGNATURES``: machine code from the model cache (compiled from ``source`` when
-    missing or damaged), loaded into an LLVM engine of this process."""
-    import llvmlite.binding as llvm
-
+    of ``pointers.SIGNATURES`` (:func:`machine_code`, compiled from ``source`` when missing)."""
     from backhand.mechanics.pointers import SIGNATURES, Kernel
 
     prefix = symbol_prefix(source)
     with _ENGINES_GUARD:
-        if prefix in _ENGINES:
-            return _ENGINES[prefix]
-        path = cache.cache_dir() / f"{prefix}-{machine_tag()}.o"
-        with cache.entry_lock(path):
-            code = cache.read_checked(path)
-            if code is None:
-                code = compile_object(translate(source, prefix))
-                cache.write_checked(path, code)
-        engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), target_machine())
-        engine.add_object_file(llvm.ObjectFileRef.from_data(code))
-        engine.finalize_object()
-        found = []
-        for (kernel, *_), signature in zip(KERNELS, SIGNATURES, strict=True):
-            address = engine.get_function_address(f"{prefix}_{kernel}")
-            if not address:
-                raise ImportError(f"kernel {prefix}_{kernel} missing from its machine code")
-            found.append(Kernel(address, signature, engine))
-        _ENGINES[prefix] = tuple(found)
+        if prefix not in _ENGINES:
+            engine = machine_code(prefix, lambda: translate(source, prefix))
+            _ENGINES[prefix] = tuple(Kernel(function_address(engine, f"{prefix}_{kernel}"), signature, engine)
+                                     for (kernel, *_), signature in zip(KERNELS, SIGNATURES, strict=True))
         return _ENGINES[prefix]
 
 

@@ -231,6 +231,9 @@ class _Functions:
         def at(base_at, sample, size):
             return b.add(base_at, b.mul(b.mul(sample, size), g.int(8)))
 
+        def clipped(m):  # unit m's activation at z: clip(z_m, lo_m, hi_m)
+            return self._clip(g, g.load(z, m), g.load(lo, m), g.load(hi, m))
+
         with g.loop(n) as sample:
             A_s = at(A_at, sample, b.mul(J, M))
             b_s, lam_s, residual_s = (at(p, sample, J) for p in (b_at, lam_at, residual_at))
@@ -251,8 +254,7 @@ class _Functions:
                     with g.loop(J) as j:  # the dual's gradient: lambda / rho - b + A clip(z)
                         total = g.var(b.fsub(b.fdiv(g.load(lam, j), rho), g.load(bs, j)))
                         with g.loop(M) as m:
-                            a = self._clip(g, g.load(z, m), g.load(lo, m), g.load(hi, m))
-                            self._add(g, total, b.fmul(self._element(g, A, j, m, M), a))
+                            self._add(g, total, b.fmul(self._element(g, A, j, m, M), clipped(m)))
                         g.store(b.load(total), gradient, j)
                         b.store(g.maximum(b.load(largest), g.call("fabs", b.load(total))), largest)
                     with b.if_else(b.fcmp_ordered("<", b.load(largest), threshold)) as (converged, newton):
@@ -274,26 +276,23 @@ class _Functions:
             with g.loop(J) as j:
                 total = g.var(g.load(bs, j))
                 with g.loop(M) as m:
-                    held = b.select(b.fcmp_ordered("!=", g.load(free, m), zero), zero,
-                                    self._clip(g, g.load(z, m), g.load(lo, m), g.load(hi, m)))
+                    held = b.select(b.fcmp_ordered("!=", g.load(free, m), zero), zero, clipped(m))
                     b.store(b.fsub(b.load(total), b.fmul(self._element(g, A, j, m, M), held)), total)
                 g.store(b.load(total), rhs, j)
             b.call(self.hessian, [A_s, address(free), g.int(0), address(H), J, M, inverse_rho])
             b.call(self.solve, [address(H), address(rhs), address(exact), J])
             b.call(self.units, [A_s, address(exact), address(s), J, M])
+            b.call(self.free_units, [lo_s, hi_s, address(s), address(kinks), M])  # (kinks: scratch here)
             same = g.var(g.ir.Constant(g.ir.IntType(1), 1))
-            with g.loop(M) as m:
-                value = g.load(s, m)
-                inside = b.and_(b.fcmp_ordered(">", value, g.load(lo, m)), b.fcmp_ordered("<", value, g.load(hi, m)))
-                was = b.fcmp_ordered("!=", g.load(free, m), zero)
-                b.store(b.and_(b.load(same), b.icmp_unsigned("==", inside, was)), same)
+            with g.loop(M) as m:  # the exact solution keeps the set of free units
+                b.store(b.and_(b.load(same), b.fcmp_ordered("==", g.load(kinks, m), g.load(free, m))), same)
             with b.if_then(b.load(same)):
                 with g.loop(J) as j:
                     g.store(g.load(exact, j), lam, j)
             b.call(self.units, [A_s, lam_s, address(z), J, M])
             a = g.pointer(a_s)
             with g.loop(M) as m:
-                g.store(self._clip(g, g.load(z, m), g.load(lo, m), g.load(hi, m)), a, m)
+                g.store(clipped(m), a, m)
             residual = g.pointer(residual_s)
             with g.loop(J) as j:
                 total = g.var(zero)
